@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.22)
+project(brickkit VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(BRICKKIT_BUILD_TESTS "Build the googletest suites" ON)
+option(BRICKKIT_BUILD_BENCH "Build brickkit_bench (Google Benchmark)" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-deprecated-enum-enum-conversion)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+find_package(urdfdom REQUIRED)
+find_package(mujoco REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+# Where the models and scenes live; binaries fall back to it when run from the build tree.
+set(BRICKKIT_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+# One static library per module in src/; sources are picked up by glob so that adding a file
+# needs no build-file edit. Module dependencies are declared here, in one place.
+function(brickkit_module name)
+  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  file(GLOB _srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp")
+  if(NOT _srcs)  # a module with no sources yet: headers only
+    add_library(brickkit_${name} INTERFACE)
+    target_include_directories(brickkit_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(brickkit_${name} INTERFACE ${M_DEPS})
+    return()
+  endif()
+  add_library(brickkit_${name} STATIC ${_srcs})
+  target_include_directories(brickkit_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(brickkit_${name} PUBLIC ${M_DEPS})
+  target_compile_definitions(brickkit_${name} PRIVATE
+                             BRICKKIT_SOURCE_DIR="${BRICKKIT_SOURCE_DIR}")
+endfunction()
+
+brickkit_module(core DEPS Eigen3::Eigen ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json)
+brickkit_module(kinematics DEPS brickkit_core ${urdfdom_LIBRARIES})
+target_include_directories(brickkit_kinematics PUBLIC ${urdfdom_INCLUDE_DIRS})
+brickkit_module(motion DEPS brickkit_kinematics)
+brickkit_module(perception DEPS brickkit_core)
+brickkit_module(sim DEPS brickkit_core mujoco::mujoco PkgConfig::OSMESA)
+brickkit_module(cli DEPS brickkit_sim brickkit_perception brickkit_motion)
+target_include_directories(brickkit_cli PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+add_executable(brickkit src/main.cpp)
+target_link_libraries(brickkit PRIVATE brickkit_cli)
+
+if(BRICKKIT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  # One test binary per module folder in tests/, every TEST registered with ctest.
+  function(brickkit_tests name)
+    file(GLOB _srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/${name}/*_test.cpp")
+    if(NOT _srcs)
+      return()
+    endif()
+    add_executable(${name}_test ${_srcs})
+    target_link_libraries(${name}_test PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+    target_include_directories(${name}_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests
+                                                    ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_compile_definitions(${name}_test PRIVATE
+      BRICKKIT_SOURCE_DIR="${BRICKKIT_SOURCE_DIR}"
+      BRICKKIT_BINARY="$<TARGET_FILE:brickkit>")
+    add_dependencies(${name}_test brickkit)
+    gtest_discover_tests(${name}_test WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endfunction()
+  brickkit_tests(core brickkit_core)
+  brickkit_tests(kinematics brickkit_kinematics brickkit_sim)
+  brickkit_tests(perception brickkit_perception brickkit_sim)
+  brickkit_tests(motion brickkit_motion brickkit_sim)
+  brickkit_tests(sim brickkit_sim brickkit_kinematics)
+  brickkit_tests(cli brickkit_cli)
+endif()
+
+if(BRICKKIT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  find_package(orocos_kdl QUIET)
+  find_package(kdl_parser QUIET)
+  file(GLOB _bench CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp")
+  if(_bench)
+    add_executable(brickkit_bench ${_bench})
+    target_link_libraries(brickkit_bench PRIVATE brickkit_cli benchmark::benchmark)
+    target_compile_definitions(brickkit_bench PRIVATE BRICKKIT_SOURCE_DIR="${BRICKKIT_SOURCE_DIR}")
+    if(orocos_kdl_FOUND AND kdl_parser_FOUND)
+      target_link_libraries(brickkit_bench PRIVATE ${orocos_kdl_LIBRARIES} ${kdl_parser_LIBRARIES})
+      target_include_directories(brickkit_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS}
+                                                        ${kdl_parser_INCLUDE_DIRS})
+      target_compile_definitions(brickkit_bench PRIVATE BRICKKIT_HAVE_KDL=1)
+    endif()
+  endif()
+endif()

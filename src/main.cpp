@@ -1,0 +1,38 @@
+// brickkit: a collaborative Panda that builds kits of bricks, and the MuJoCo world it is
+// tested in. This file only dispatches to the subcommands in src/cli/.
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "cli/commands.hpp"
+
+namespace {
+
+struct Subcommand {
+  const char* name;
+  int (*main)(int, char**);
+  const char* summary;
+};
+
+constexpr Subcommand kSubcommands[] = {
+    {"render", brickkit::cli::RenderMain, "render a seeded scene: image, depth, truth, camera"},
+};
+
+int Usage(std::ostream& out) {
+  out << "usage: brickkit <subcommand> [options]   (brickkit <subcommand> --help)\n\n";
+  for (const Subcommand& s : kSubcommands) out << "  " << s.name << "\t" << s.summary << "\n";
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return Usage(std::cerr);
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h") return Usage(std::cout), 0;
+  for (const Subcommand& s : kSubcommands) {
+    if (name == s.name) return s.main(argc - 1, argv + 1);
+  }
+  std::cerr << "brickkit: unknown subcommand '" << name << "'\n";
+  return Usage(std::cerr);
+}
