@@ -53,7 +53,7 @@ brickkit_module(motion DEPS brickkit_kinematics)
 brickkit_module(perception DEPS brickkit_core)
 brickkit_module(sim DEPS brickkit_core mujoco::mujoco PkgConfig::OSMESA)
 brickkit_module(cli DEPS brickkit_sim brickkit_perception brickkit_motion)
-target_include_directories(brickkit_cli PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_include_directories(brickkit_cli INTERFACE ${OpenCV_INCLUDE_DIRS})  # INTERFACE: valid while cli has no sources
 
 add_executable(brickkit src/main.cpp)
 target_link_libraries(brickkit PRIVATE brickkit_cli)
@@ -89,17 +89,20 @@ endif()
 
 if(BRICKKIT_BUILD_BENCH)
   find_package(benchmark REQUIRED)
+  # KDL is the IK peer in the benchmarks. kdl_parser's CMake package pulls in ROS's ament
+  # tooling, so the library and header are found directly.
   find_package(orocos_kdl QUIET)
-  find_package(kdl_parser QUIET)
+  find_library(KDL_PARSER_LIBRARY kdl_parser)
+  find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp)
   file(GLOB _bench CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp")
   if(_bench)
     add_executable(brickkit_bench ${_bench})
     target_link_libraries(brickkit_bench PRIVATE brickkit_cli benchmark::benchmark)
     target_compile_definitions(brickkit_bench PRIVATE BRICKKIT_SOURCE_DIR="${BRICKKIT_SOURCE_DIR}")
-    if(orocos_kdl_FOUND AND kdl_parser_FOUND)
-      target_link_libraries(brickkit_bench PRIVATE ${orocos_kdl_LIBRARIES} ${kdl_parser_LIBRARIES})
+    if(orocos_kdl_FOUND AND KDL_PARSER_LIBRARY AND KDL_PARSER_INCLUDE_DIR)
+      target_link_libraries(brickkit_bench PRIVATE ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY})
       target_include_directories(brickkit_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS}
-                                                        ${kdl_parser_INCLUDE_DIRS})
+                                                        ${KDL_PARSER_INCLUDE_DIR})
       target_compile_definitions(brickkit_bench PRIVATE BRICKKIT_HAVE_KDL=1)
     endif()
   endif()
