@@ -16,6 +16,7 @@ struct Subcommand {
 
 constexpr Subcommand kSubcommands[] = {
     {"render", brickkit::cli::RenderMain, "render a seeded scene: image, depth, truth, camera"},
+    {"detect", brickkit::cli::DetectMain, "find bricks in an image: JSON on stdout"},
 };
 
 int Usage(std::ostream& out) {

@@ -6,5 +6,6 @@
 namespace brickkit::cli {
 
 int RenderMain(int argc, char** argv);
+int DetectMain(int argc, char** argv);
 
 }  // namespace brickkit::cli

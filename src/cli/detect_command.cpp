@@ -1,0 +1,84 @@
+// brickkit detect IMAGE [--camera CAMERA.yaml] [--config FILE] [--annotate OUT.png]
+// Bricks in one image, as JSON on stdout (DESIGN.md). Exit 0, or 2 on bad input.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "brickkit/errors.hpp"
+#include "brickkit/perception.hpp"
+#include "cli/commands.hpp"
+#include "core/atomic_file.hpp"
+#include "perception/output.hpp"
+
+namespace brickkit::cli {
+
+namespace {
+
+cv::Mat ReadImage(const std::string& path) {
+  ThrowUnless(std::filesystem::exists(path), path + ": image file not found");
+  ThrowUnless(std::filesystem::is_regular_file(path), path + ": not a regular file");
+  cv::Mat bgr;
+  try {
+    bgr = cv::imread(path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": cannot decode image (" + e.msg + ")");
+  }
+  ThrowUnless(!bgr.empty(), path + ": cannot read or decode as an image");
+  return bgr;
+}
+
+}  // namespace
+
+int DetectMain(int argc, char** argv) {
+  CLI::App app{"Detect bricks in an image; prints JSON on stdout.", "brickkit detect"};
+  std::string image_path, camera_path, config_path, annotate_path;
+  app.add_option("IMAGE", image_path, "image file (PNG, JPEG, ...)")->required();
+  app.add_option("--camera", camera_path, "camera file (render --camera-out); world poses");
+  app.add_option("--config", config_path, "perception config (YAML): colours, table, family");
+  app.add_option("--annotate", annotate_path, "write the image with the detections drawn");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  try {
+    const PerceptionConfig config =
+        config_path.empty() ? DefaultPerceptionConfig() : LoadPerceptionConfig(config_path);
+    std::optional<CameraModel> camera;
+    if (!camera_path.empty()) camera = LoadCameraModel(camera_path);
+    const cv::Mat bgr = ReadImage(image_path);
+    if (camera) {
+      ThrowUnless(bgr.cols == camera->width && bgr.rows == camera->height,
+                  image_path + ": image is " + std::to_string(bgr.cols) + "x" +
+                      std::to_string(bgr.rows) + " but camera file " + camera_path + " says " +
+                      std::to_string(camera->width) + "x" + std::to_string(camera->height));
+    }
+    Perception perception(config);
+    const auto t0 = std::chrono::steady_clock::now();
+    const DetectionResult result = perception.Detect(bgr, camera ? &*camera : nullptr);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!annotate_path.empty()) {
+      cv::Mat drawn = bgr.clone();
+      perception::Annotate(drawn, result);
+      PendingFile out(annotate_path);
+      bool ok = false;
+      try {
+        ok = cv::imwrite(out.temp_path(), drawn);
+      } catch (const cv::Exception& e) {
+        throw InputError(annotate_path + ": cannot write image (" + e.msg + ")");
+      }
+      ThrowUnless(ok, annotate_path + ": cannot write image (unknown extension or folder?)");
+      out.Commit();
+    }
+    std::cout << perception::ToJson(result, bgr.cols, bgr.rows, ms).dump() << "\n";
+    return 0;
+  } catch (const InputError& e) {
+    std::cerr << "brickkit detect: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace brickkit::cli

@@ -1,0 +1,201 @@
+#include "perception/blob_split.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace brickkit::perception {
+
+namespace {
+
+// Luminance (b + 2g + r) / 4 of the patch.
+void Luminance(const cv::Mat& bgr, cv::Mat& lum) {
+  lum.create(bgr.size(), CV_8U);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uint8_t* p = bgr.ptr<uint8_t>(y);
+    uint8_t* q = lum.ptr<uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x, p += 3) q[x] = (p[0] + 2 * p[1] + p[2] + 2) >> 2;
+  }
+}
+
+// Parts of blob: every blob pixel goes to the nearest connected component of seeds (0/255).
+std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double min_part_area,
+                               SplitBuffers& b) {
+  cv::findContours(seeds, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  std::vector<std::vector<cv::Point>> kept;
+  for (auto& c : b.contours) {
+    if (cv::contourArea(c) >= 0.3 * min_part_area) kept.push_back(c);
+  }
+  if (kept.size() < 2) return {};
+  b.markers.create(blob.size(), CV_8U);
+  b.markers.setTo(255);
+  for (size_t i = 0; i < kept.size(); ++i) cv::drawContours(b.markers, kept, int(i), 0, cv::FILLED);
+  cv::distanceTransform(b.markers, b.dist, b.labels, cv::DIST_L2, 3, cv::DIST_LABEL_CCOMP);
+  std::vector<cv::Mat> parts;
+  for (auto& c : kept) {
+    cv::Mat part = (b.labels == b.labels.at<int>(c[0])) & blob;
+    if (cv::countNonZero(part) >= min_part_area) parts.push_back(part);
+  }
+  if (parts.size() < 2) return {};
+  return parts;
+}
+
+double Fill(const cv::Mat& part, SplitBuffers& b) {
+  cv::findContours(part, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (b.contours.empty()) return 0;
+  size_t largest = 0;
+  for (size_t i = 1; i < b.contours.size(); ++i) {
+    if (b.contours[i].size() > b.contours[largest].size()) largest = i;
+  }
+  const cv::RotatedRect r = cv::minAreaRect(b.contours[largest]);
+  return cv::countNonZero(part) / std::max(1.0, (r.size.width + 1.0) * (r.size.height + 1.0));
+}
+
+}  // namespace
+
+std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
+                                   SplitBuffers& b) {
+  // Seams: thin structures darker than their surroundings on both sides. A shadow edge is a
+  // step, not a valley, so the black-hat (closing minus image) does not fire on it; stud rims
+  // are circles, so the straight-segment search below ignores them.
+  const double side = std::sqrt(std::max(1.0, double(cv::countNonZero(blob))));
+  Luminance(bgr, b.lum);
+  const int k = std::clamp(static_cast<int>(side * 0.06) | 1, 5, 11);
+  cv::morphologyEx(b.lum, b.blackhat, cv::MORPH_BLACKHAT,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k}));
+  const double mean_lum = cv::mean(b.lum, blob)[0];
+  cv::threshold(b.blackhat, b.core, std::max(10.0, 0.14 * mean_lum), 255, cv::THRESH_BINARY);
+  cv::erode(blob, b.part, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+  cv::bitwise_and(b.core, b.part, b.core);
+  // A seam between bricks runs along a whole brick side; arcs of stud rims are shorter than
+  // a stud. Without a camera the brick size is unknown: take a share of the blob's width.
+  double min_seam = std::max(8.0, 0.45 * std::sqrt(min_part_area * 2.0));
+  if (cv::findContours(blob, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE),
+      !b.contours.empty()) {
+    const cv::RotatedRect r = cv::minAreaRect(b.contours[0]);
+    min_seam = std::max(min_seam, 0.4 * std::min(r.size.width, r.size.height));
+  }
+  std::vector<cv::Vec4i> lines;
+  cv::HoughLinesP(b.core, lines, 1, CV_PI / 180, static_cast<int>(0.7 * min_seam), min_seam, 3);
+  if (lines.empty()) return {};
+  // A seam crosses its part from boundary to boundary: follow each segment's line through the
+  // blob and keep the line whose chord is most covered by seam pixels.
+  cv::dilate(b.core, b.core, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  double best_cover = 0.6;
+  cv::Point2f best_p, best_q;
+  for (const cv::Vec4i& l : lines) {
+    const cv::Point2f p0(l[0], l[1]), p1(l[2], l[3]);
+    const float n = float(cv::norm(p1 - p0));
+    if (n < 1) continue;
+    const cv::Point2f d = (p1 - p0) / n, mid = 0.5f * (p0 + p1);
+    float ends[2] = {0, 0};
+    int on = 0, total = 0;
+    for (int dir = 0; dir < 2; ++dir) {
+      const float sign = dir == 0 ? 1.0f : -1.0f;
+      for (float t = dir == 0 ? 0.0f : 1.0f;; t += 1.0f) {
+        const cv::Point q(cvRound(mid.x + sign * t * d.x), cvRound(mid.y + sign * t * d.y));
+        if (q.x < 0 || q.y < 0 || q.x >= blob.cols || q.y >= blob.rows || !blob.at<uint8_t>(q)) {
+          ends[dir] = sign * t;
+          break;
+        }
+        ++total;
+        if (b.core.at<uint8_t>(q)) ++on;
+      }
+    }
+    const double cover = total > 0 ? double(on) / total : 0;
+    if (total >= min_seam && cover > best_cover) {
+      best_cover = cover;
+      best_p = mid + d * (ends[1] - 1.0f);
+      best_q = mid + d * (ends[0] + 1.0f);
+    }
+  }
+  if (best_cover <= 0.6) return {};
+  b.seeds = blob.clone();
+  cv::line(b.seeds, best_p, best_q, 0, 3);
+  std::vector<cv::Mat> parts = GrowParts(blob, b.seeds, min_part_area, b);
+  for (const cv::Mat& part : parts) {
+    if (Fill(part, b) < 0.7) return {};
+  }
+  return parts;
+}
+
+std::vector<cv::Mat> SplitAtNecks(const cv::Mat& blob, double min_part_area, SplitBuffers& b) {
+  cv::distanceTransform(blob, b.dist, cv::DIST_L2, 3);
+  double max_dist = 0;
+  cv::minMaxLoc(b.dist, nullptr, &max_dist);
+  cv::threshold(b.dist, b.core, std::max(1.5, 0.5 * max_dist), 255, cv::THRESH_BINARY);
+  b.core.convertTo(b.seeds, CV_8U);
+  return GrowParts(blob, b.seeds, min_part_area, b);
+}
+
+// Cuts of a concave blob (L, T, offset bricks): a straight cut from each deep concavity
+// along either axis of the blob's rectangle, or the distance transform's necks; the
+// candidate whose worst part is the most rectangular wins if it beats the blob itself.
+std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, SplitBuffers& b) {
+  cv::findContours(blob, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (b.contours.empty()) return {};
+  size_t largest = 0;
+  for (size_t i = 1; i < b.contours.size(); ++i) {
+    if (b.contours[i].size() > b.contours[largest].size()) largest = i;
+  }
+  const std::vector<cv::Point> contour = b.contours[largest];
+  const double own_fill = Fill(blob, b);
+  if (own_fill >= 0.9 || contour.size() < 8) return {};
+  const cv::RotatedRect rect = cv::minAreaRect(contour);
+  const double a = rect.angle * CV_PI / 180.0;
+  const cv::Point2f axes[2] = {{float(std::cos(a)), float(std::sin(a))},
+                               {float(-std::sin(a)), float(std::cos(a))}};
+  std::vector<int> hull;
+  cv::convexHull(contour, hull, false, false);
+  std::vector<cv::Vec4i> defects;
+  if (hull.size() > 3) cv::convexityDefects(contour, hull, defects);
+  const double min_depth = 0.08 * std::sqrt(double(cv::countNonZero(blob)));
+  const double reach = rect.size.width + rect.size.height;
+
+  std::vector<cv::Mat> best;
+  double best_score = own_fill + 0.08;
+  auto consider = [&](std::vector<cv::Mat> parts) {
+    if (parts.size() < 2) return;
+    double worst = 1;
+    for (const cv::Mat& p : parts) worst = std::min(worst, Fill(p, b));
+    if (worst > best_score) best_score = worst, best = std::move(parts);
+  };
+  for (const cv::Vec4i& d : defects) {
+    if (d[3] / 256.0 < min_depth) continue;
+    const cv::Point2f p = contour[d[2]];
+    for (const cv::Point2f& axis : axes) {
+      b.seeds = blob.clone();
+      cv::line(b.seeds, p - axis * float(reach), p + axis * float(reach), 0, 2);
+      consider(GrowParts(blob, b.seeds, min_part_area, b));
+    }
+  }
+  consider(SplitAtNecks(blob, min_part_area, b));
+  return best;
+}
+
+namespace {
+
+void SplitRecursively(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
+                      SplitBuffers& b, int depth, std::vector<cv::Mat>& out) {
+  std::vector<cv::Mat> parts;
+  if (depth < 5) {
+    parts = CutAlongSeams(blob, bgr, min_part_area, b);
+    if (parts.empty()) parts = CutConcavities(blob, min_part_area, b);
+  }
+  if (parts.empty()) {
+    out.push_back(blob);
+    return;
+  }
+  for (const cv::Mat& p : parts) SplitRecursively(p, bgr, min_part_area, b, depth + 1, out);
+}
+
+}  // namespace
+
+std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
+                               SplitBuffers& b) {
+  std::vector<cv::Mat> out;
+  SplitRecursively(blob.clone(), bgr, min_part_area, b, 0, out);
+  return out;
+}
+
+}  // namespace brickkit::perception

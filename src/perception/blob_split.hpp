@@ -1,0 +1,22 @@
+// Splitting a blob of one colour into the bricks it is made of. Touching bricks show as one
+// blob; they are separated by thin dark seams between them (found by a black-hat filter on
+// the luminance) and by the necks a distance transform finds between convex parts.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace brickkit::perception {
+
+struct SplitBuffers {
+  cv::Mat lum, blackhat, core, dist, markers, seeds, labels, part;
+  std::vector<std::vector<cv::Point>> contours;
+};
+
+// blob: CV_8U 0/255 filled mask of one connected blob; bgr: the image patch under it (same
+// size). Returns the part masks (CV_8U 0/255), one per marker, or just the blob when it has
+// a single marker. min_part_area: smallest part kept, pixels.
+std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
+                               SplitBuffers& buffers);
+
+}  // namespace brickkit::perception

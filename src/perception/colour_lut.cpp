@@ -1,0 +1,119 @@
+#include "perception/colour_lut.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <opencv2/core.hpp>
+
+namespace brickkit::perception {
+
+HueChroma ToHueChroma(double r, double g, double b) {
+  HueChroma out;
+  out.value = std::max({r, g, b});
+  const double norm = std::sqrt(r * r + g * g + b * b);
+  if (norm <= 1e-12) return out;
+  // Components of the unit vector across the grey axis (opponent colour plane).
+  const double x = (r - 0.5 * (g + b)) / norm;
+  const double y = (std::sqrt(3.0) / 2.0) * (g - b) / norm;
+  out.hue_deg = std::atan2(y, x) * 180.0 / M_PI;
+  const double cos_grey = std::clamp((r + g + b) / (std::sqrt(3.0) * norm), -1.0, 1.0);
+  out.chroma_deg = std::acos(cos_grey) * 180.0 / M_PI;
+  return out;
+}
+
+int ClassifyRgb(const std::vector<ColourClass>& classes, double r, double g, double b) {
+  const HueChroma p = ToHueChroma(r, g, b);
+  int best = 0;
+  double best_distance = 1e9;
+  for (size_t i = 0; i < classes.size(); ++i) {
+    const ColourClass& c = classes[i];
+    if (p.value < c.min_value || p.chroma_deg < c.min_chroma_deg) continue;
+    const HueChroma ref = ToHueChroma(c.rgb.x(), c.rgb.y(), c.rgb.z());
+    double d = std::abs(p.hue_deg - ref.hue_deg);
+    if (d > 180) d = 360 - d;
+    if (d <= c.hue_tolerance_deg && d < best_distance) {
+      best_distance = d;
+      best = static_cast<int>(i) + 1;
+    }
+  }
+  return best;
+}
+
+namespace {
+
+size_t HashClasses(const std::vector<ColourClass>& classes) {
+  size_t h = classes.size();
+  auto mix = [&h](double v) { h = h * 1000003u ^ std::hash<double>()(v); };
+  for (const ColourClass& c : classes) {
+    mix(c.rgb.x()), mix(c.rgb.y()), mix(c.rgb.z());
+    mix(c.hue_tolerance_deg), mix(c.min_chroma_deg), mix(c.min_value);
+  }
+  return h;
+}
+
+}  // namespace
+
+void ColourLut::Build(const std::vector<ColourClass>& classes,
+                      const std::array<float, 3>& gains_rgb) {
+  const size_t hash = HashClasses(classes);
+  if (!table_.empty() && gains_rgb == gains_ && hash == classes_hash_) return;
+  table_.assign(size_t{1} << (3 * kBits), 0);
+  const double step = 256.0 / kLevels;
+  for (int qb = 0; qb < kLevels; ++qb) {
+    for (int qg = 0; qg < kLevels; ++qg) {
+      for (int qr = 0; qr < kLevels; ++qr) {
+        // The centre of the quantisation cell, scaled to [0, 1] and white-balanced.
+        const double r = (qr + 0.5) * step / 255.0 * gains_rgb[0];
+        const double g = (qg + 0.5) * step / 255.0 * gains_rgb[1];
+        const double b = (qb + 0.5) * step / 255.0 * gains_rgb[2];
+        table_[(qb << (2 * kBits)) | (qg << kBits) | qr] =
+            static_cast<uint8_t>(ClassifyRgb(classes, r, g, b));
+      }
+    }
+  }
+  gains_ = gains_rgb;
+  classes_hash_ = hash;
+}
+
+// The table colour: per-channel medians of the brighter half of a sparse sample of the crop.
+// Returned as gains that map it to white, quantised so that the table LUT can be reused.
+std::array<float, 3> WhiteBalanceGains(const cv::Mat& crop, std::vector<int>& sums) {
+  const int step = std::max(2, std::min(crop.cols, crop.rows) / 64);
+  sums.clear();
+  for (int y = step / 2; y < crop.rows; y += step) {
+    const uint8_t* p = crop.ptr<uint8_t>(y);
+    for (int x = step / 2; x < crop.cols; x += step) {
+      sums.push_back(p[3 * x] + p[3 * x + 1] + p[3 * x + 2]);
+    }
+  }
+  if (sums.size() < 16) return {1, 1, 1};
+  std::vector<int> sorted = sums;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const int threshold = sorted[sorted.size() / 2];
+  int hist[3][256] = {};
+  int n = 0;
+  for (int y = step / 2; y < crop.rows; y += step) {
+    const uint8_t* p = crop.ptr<uint8_t>(y);
+    for (int x = step / 2; x < crop.cols; x += step) {
+      const uint8_t* q = p + 3 * x;
+      if (q[0] + q[1] + q[2] < threshold) continue;
+      ++hist[0][q[0]], ++hist[1][q[1]], ++hist[2][q[2]], ++n;
+    }
+  }
+  std::array<float, 3> gains{};  // r, g, b
+  for (int c = 0; c < 3; ++c) {
+    int acc = 0, median = 255;
+    for (int i = 0; i < 256; ++i) {
+      acc += hist[c][i];
+      if (2 * acc >= n) {
+        median = std::max(i, 1);
+        break;
+      }
+    }
+    const float g = std::clamp(255.0f / median, 1.0f, 4.0f);
+    gains[2 - c] = std::round(g * 32.0f) / 32.0f;
+  }
+  return gains;
+}
+
+}  // namespace brickkit::perception

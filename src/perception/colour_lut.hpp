@@ -1,0 +1,51 @@
+// Pixel colour classification through a lookup table: the unit-RGB-vector tests of the colour
+// classes are evaluated once per quantised colour (5 bits per channel), so classifying a pixel
+// is one table read.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "brickkit/perception.hpp"
+
+namespace brickkit::perception {
+
+// Hue (deg, (-180, 180]), chroma (deg, angle between the unit RGB vector and the grey axis)
+// and value (max channel) of an RGB triple.
+struct HueChroma {
+  double hue_deg = 0, chroma_deg = 0, value = 0;
+};
+HueChroma ToHueChroma(double r, double g, double b);
+
+// Index of the class (1-based) the colour rgb (already white-balanced, white = 1) belongs to,
+// or 0 for none. The nearest hue wins when several classes accept the colour.
+int ClassifyRgb(const std::vector<ColourClass>& classes, double r, double g, double b);
+
+// Gains (r, g, b) that map the table's colour to white: per-channel medians of the brighter
+// half of a sparse sample of the crop (8-bit BGR), quantised to 1/32 so that LUTs are reused.
+std::array<float, 3> WhiteBalanceGains(const cv::Mat& crop, std::vector<int>& scratch);
+
+class ColourLut {
+ public:
+  static constexpr int kBits = 5;
+  static constexpr int kLevels = 1 << kBits;
+
+  // Rebuilds the table for these classes and per-channel gains (r, g, b) unless it was built
+  // for the same ones.
+  void Build(const std::vector<ColourClass>& classes, const std::array<float, 3>& gains_rgb);
+
+  static int Index(uint8_t b, uint8_t g, uint8_t r) {
+    return ((b >> (8 - kBits)) << (2 * kBits)) | ((g >> (8 - kBits)) << kBits) | (r >> (8 - kBits));
+  }
+  uint8_t operator()(uint8_t b, uint8_t g, uint8_t r) const { return table_[Index(b, g, r)]; }
+  const uint8_t* data() const { return table_.data(); }
+
+ private:
+  std::vector<uint8_t> table_;
+  std::array<float, 3> gains_{-1, -1, -1};
+  size_t classes_hash_ = 0;
+};
+
+}  // namespace brickkit::perception

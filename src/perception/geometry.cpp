@@ -1,0 +1,214 @@
+#include "perception/geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
+namespace brickkit::perception {
+
+namespace {
+
+double MaxHeight(const std::vector<FamilyMember>& family) {
+  double h = 0.0096;
+  for (const FamilyMember& s : family) h = std::max(h, s.height);
+  return h;
+}
+
+double TypicalHeight(const std::vector<FamilyMember>& family) {
+  if (family.empty()) return 0.0096;
+  std::vector<double> h;
+  for (const FamilyMember& s : family) h.push_back(s.height);
+  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+  return h[h.size() / 2];
+}
+
+std::string Mm(double metres) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", metres * 1000.0);
+  return buf;
+}
+
+// Median height in B of the depth pixels under the part (every other pixel); NaN if none.
+double TopHeightFromDepth(const cv::Mat& depth, const CameraModel& camera, const cv::Mat& part,
+                          const cv::Rect& box) {
+  std::vector<double> z;
+  for (int y = 0; y < part.rows; y += 2) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const float* d = depth.ptr<float>(box.y + y) + box.x;
+    for (int x = 0; x < part.cols; x += 2) {
+      if (!m[x] || !(d[x] > 0) || !std::isfinite(d[x])) continue;
+      const double u = box.x + x, v = box.y + y;
+      const Eigen::Vector3d p_C((u - camera.cx) / camera.fx * d[x],
+                                (v - camera.cy) / camera.fy * d[x], d[x]);
+      z.push_back((camera.X_BC * p_C).z());
+    }
+  }
+  if (z.size() < 3) return std::nan("");
+  // The upper quartile: side faces and the table around the edges pull the median down.
+  const size_t q = z.size() * 3 / 4;
+  std::nth_element(z.begin(), z.begin() + q, z.end());
+  return z[q];
+}
+
+}  // namespace
+
+cv::Rect TableCrop(const CameraModel& camera, const TableRegion& t,
+                   const std::vector<FamilyMember>& family) {
+  std::vector<cv::Point2f> pts;
+  for (double z : {t.z, t.z + MaxHeight(family)}) {
+    for (double x : {t.x_min, t.x_max}) {
+      for (double y : {t.y_min, t.y_max}) {
+        if (auto uv = camera.Project({x, y, z})) pts.emplace_back(uv->x(), uv->y());
+      }
+    }
+  }
+  if (pts.size() < 8) return {0, 0, camera.width, camera.height};  // region behind the camera
+  cv::Rect r = cv::boundingRect(pts);
+  return {r.x - 2, r.y - 2, r.width + 4, r.height + 4};
+}
+
+PixelScale EstimateScale(const CameraModel& camera, const TableRegion& table, const cv::Rect& crop,
+                         const std::vector<FamilyMember>& family) {
+  PixelScale s;
+  const double z = table.z + TypicalHeight(family);
+  const double u = crop.x + 0.5 * crop.width, v = crop.y + 0.5 * crop.height;
+  const auto a = camera.BackProjectToPlane(u, v, z);
+  const auto b = camera.BackProjectToPlane(u + 10, v, z);
+  s.px_per_m = (a && b) ? 10.0 / (*a - *b).norm() : camera.fx;
+  double smallest = 1e9;
+  for (const FamilyMember& m : family) smallest = std::min(smallest, m.length * m.width);
+  if (family.empty()) smallest = 0.0078 * 0.0158;
+  s.min_brick_area_px = std::max(12.0, 0.35 * smallest * s.px_per_m * s.px_per_m);
+  return s;
+}
+
+int MatchFamily(const std::vector<FamilyMember>& family, double length, double width,
+                double tolerance, double* relative_error) {
+  int best = -1;
+  double best_err = tolerance;
+  for (size_t i = 0; i < family.size(); ++i) {
+    const double err = std::max(std::abs(length - family[i].length) / family[i].length,
+                                std::abs(width - family[i].width) / family[i].width);
+    if (err <= best_err) best_err = err, best = static_cast<int>(i);
+  }
+  if (relative_error) *relative_error = best_err;
+  return best;
+}
+
+void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,
+                 const cv::Rect& box, bool was_split,
+                 std::vector<std::vector<cv::Point>>& contours) {
+  const PerceptionConfig& cfg = *ctx.config;
+  cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, box.tl());
+  if (contours.empty()) return;
+  size_t largest = 0;
+  for (size_t i = 1; i < contours.size(); ++i) {
+    if (contours[i].size() > contours[largest].size()) largest = i;
+  }
+  const std::vector<cv::Point>& contour = contours[largest];
+  const double area = cv::countNonZero(part);
+  cv::RotatedRect rect = cv::minAreaRect(contour);
+  // Contour points are pixel centres: the blob reaches half a pixel beyond them.
+  rect.size.width += 1.0f, rect.size.height += 1.0f;
+  const double rect_area = double(rect.size.width) * rect.size.height;
+  const double fill = std::min(1.0, area / std::max(rect_area, 1.0));
+  const double long_px = std::max(rect.size.width, rect.size.height);
+  const double short_px = std::min(rect.size.width, rect.size.height);
+  auto reject = [&](const std::string& why) {
+    ctx.result->rejected.push_back({colour, rect.center.x, rect.center.y, area, why});
+  };
+  if (area < ctx.min_area_px) return reject("too small");
+  if (long_px / short_px > cfg.max_aspect) return reject("too elongated for a brick");
+  bool graspable = true;
+  std::string note = was_split ? "split" : "";
+  char buf[64];
+  if (fill < cfg.min_fill) {
+    // A connected shape (L, T) of bricks that could not be split, or not a brick at all.
+    std::snprintf(buf, sizeof buf, "not rectangular (fill %.2f)", fill);
+    if (fill < 0.45 || area < 2.5 * ctx.min_area_px) return reject(buf);
+    graspable = false;
+    note = "connected shape, not graspable";
+  }
+
+  Brick brick;
+  brick.colour = colour;
+  brick.graspable = graspable;
+  brick.note = note;
+  cv::Point2f corners[4];
+  rect.points(corners);
+  // The long side's direction in the image.
+  Eigen::Vector2d e01(corners[1].x - corners[0].x, corners[1].y - corners[0].y);
+  Eigen::Vector2d e12(corners[2].x - corners[1].x, corners[2].y - corners[1].y);
+  const Eigen::Vector2d axis = e01.norm() >= e12.norm() ? e01 : e12;
+  double angle = std::atan2(axis.y(), axis.x()) * 180.0 / M_PI;
+  if (angle < 0) angle += 180.0;
+  if (angle >= 180.0) angle -= 180.0;
+  brick.u = rect.center.x, brick.v = rect.center.y;
+  brick.length_px = long_px, brick.width_px = short_px, brick.angle_deg = angle;
+  for (int i = 0; i < 4; ++i) brick.corners_px[i] = {corners[i].x, corners[i].y};
+  double size_factor = 1.0;
+
+  if (ctx.camera) {
+    const CameraModel& cam = *ctx.camera;
+    double z_top = cfg.table.z + TypicalHeight(cfg.family);
+    if (!ctx.depth.empty()) {
+      const double z = TopHeightFromDepth(ctx.depth, cam, part, box);
+      if (std::isfinite(z) && z > cfg.table.z + 0.002) z_top = z;
+    }
+    std::array<Eigen::Vector3d, 4> w;
+    for (int i = 0; i < 4; ++i) {
+      const auto p = cam.BackProjectToPlane(corners[i].x, corners[i].y, z_top);
+      if (!p) return reject("not on the table plane");
+      w[i] = *p;
+    }
+    const double l01 = 0.5 * ((w[1] - w[0]).norm() + (w[3] - w[2]).norm());
+    const double l12 = 0.5 * ((w[2] - w[1]).norm() + (w[0] - w[3]).norm());
+    const Eigen::Vector3d axis_B = l01 >= l12 ? (w[1] - w[0]) : (w[2] - w[1]);
+    double length = std::max(l01, l12), width = std::min(l01, l12);
+    Eigen::Vector3d centre = 0.25 * (w[0] + w[1] + w[2] + w[3]);
+    // The blob holds the top face and the side faces turned towards the camera; on the
+    // top plane those add a copy of the top face shifted towards the camera's nadir by
+    // s = (p - nadir) h / H. Undo the half shift of the centre and the growth of the sides.
+    const Eigen::Vector3d o = cam.X_BC.translation();
+    const double H = o.z() - cfg.table.z, h = z_top - cfg.table.z;
+    if (H > 0.05 && h > 0 && h < 0.5 * H) {
+      Eigen::Vector2d rel = centre.head<2>() - o.head<2>();
+      rel /= (1.0 - 0.5 * h / H);
+      const Eigen::Vector2d s = -rel * h / H;
+      centre.head<2>() = o.head<2>() + rel;
+      const Eigen::Vector2d a = axis_B.head<2>().normalized();
+      const Eigen::Vector2d b(-a.y(), a.x());
+      length -= std::abs(s.dot(a));
+      width -= std::abs(s.dot(b));
+      if (width > length) std::swap(width, length);
+    }
+    double yaw = std::atan2(axis_B.y(), axis_B.x());
+    if (yaw < 0) yaw += M_PI;
+    if (yaw >= M_PI) yaw -= M_PI;
+    brick.has_pose = true;
+    brick.centre_B = centre;
+    brick.yaw = yaw, brick.length = length, brick.width = width;
+    if (auto uv = cam.Project(centre)) brick.u = uv->x(), brick.v = uv->y();
+    double err = 0;
+    const int m = MatchFamily(cfg.family, length, width, cfg.size_tolerance, &err);
+    if (m >= 0) {
+      brick.size = cfg.family[m].name;
+      size_factor = 1.0 - 0.5 * err / cfg.size_tolerance;
+    } else if (graspable) {
+      double largest_area = 0;
+      for (const FamilyMember& s : cfg.family)
+        largest_area = std::max(largest_area, s.length * s.width);
+      if (length * width < 0.5 * largest_area * 3) {
+        return reject("size " + Mm(length) + " x " + Mm(width) + " mm matches no brick");
+      }
+      brick.graspable = false;
+      brick.note = "larger than any brick: touching bricks not split";
+      size_factor = 0.5;
+    }
+  }
+  brick.score = std::clamp(fill, 0.0, 1.0) * size_factor * (brick.graspable ? 1.0 : 0.6);
+  ctx.result->bricks.push_back(brick);
+}
+
+}  // namespace brickkit::perception

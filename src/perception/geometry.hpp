@@ -1,0 +1,43 @@
+// From blobs to bricks: the crop from the calibrated camera, rectangle fitting, world poses
+// on the table plane, matching to the brick family, rejection with a reason, and the score.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "brickkit/perception.hpp"
+
+namespace brickkit::perception {
+
+// The bounding box of the table region's image (at the table top and at brick-top height).
+cv::Rect TableCrop(const CameraModel& camera, const TableRegion& table,
+                   const std::vector<FamilyMember>& family);
+
+struct PixelScale {
+  double px_per_m = 0;           // at the crop's centre, on the brick-top plane
+  double min_brick_area_px = 0;  // smallest blob worth looking at
+};
+PixelScale EstimateScale(const CameraModel& camera, const TableRegion& table, const cv::Rect& crop,
+                         const std::vector<FamilyMember>& family);
+
+// The family member nearest to (length, width) within the relative tolerance, or -1.
+int MatchFamily(const std::vector<FamilyMember>& family, double length, double width,
+                double tolerance, double* relative_error = nullptr);
+
+struct BlobContext {
+  const cv::Mat& bgr;
+  const cv::Mat& depth;
+  const CameraModel* camera;
+  const PerceptionConfig* config;
+  const PixelScale* scale;
+  double min_area_px;
+  DetectionResult* result;
+};
+
+// Fits, measures and checks one part (CV_8U mask of box's size, in the image at box.tl());
+// appends a Brick or a Rejection to ctx.result.
+void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,
+                 const cv::Rect& box, bool was_split,
+                 std::vector<std::vector<cv::Point>>& contours);
+
+}  // namespace brickkit::perception

@@ -1,0 +1,176 @@
+#include "brickkit/perception.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "brickkit/errors.hpp"
+#include "perception/blob_split.hpp"
+#include "perception/colour_lut.hpp"
+#include "perception/geometry.hpp"
+
+namespace brickkit {
+
+using perception::ColourLut;
+
+struct Perception::Workspace {
+  ColourLut lut;
+  cv::Mat labels;       // coarse class labels
+  cv::Mat coarse_mask;  // one class at coarse resolution
+  cv::Mat fine_mask, gate, blob;
+  std::vector<std::vector<cv::Point>> coarse_contours, fine_contours, part_contours;
+  std::vector<int> samples;
+  perception::SplitBuffers split;
+};
+
+Perception::Perception(PerceptionConfig config)
+    : config_(std::move(config)), ws_(std::make_unique<Workspace>()) {
+  ThrowUnless(!config_.colours.empty(), "perception config: no colour classes");
+  ThrowUnless(config_.colours.size() < 255, "perception config: at most 254 colour classes");
+}
+Perception::~Perception() = default;
+Perception::Perception(Perception&&) noexcept = default;
+Perception& Perception::operator=(Perception&&) noexcept = default;
+
+namespace {
+
+// Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
+void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels) {
+  labels.create(crop.rows / f, crop.cols / f, CV_8U);
+  const uint8_t* table = lut.data();
+  for (int y = 0; y < labels.rows; ++y) {
+    uint8_t* out = labels.ptr<uint8_t>(y);
+    if (f == 1) {
+      const uint8_t* p = crop.ptr<uint8_t>(y);
+      for (int x = 0; x < labels.cols; ++x, p += 3)
+        out[x] = table[ColourLut::Index(p[0], p[1], p[2])];
+      continue;
+    }
+    const uint8_t* rows[4];
+    for (int j = 0; j < f; ++j) rows[j] = crop.ptr<uint8_t>(y * f + j);
+    const int shift = f == 2 ? 2 : 4;
+    for (int x = 0; x < labels.cols; ++x) {
+      int s0 = 0, s1 = 0, s2 = 0;
+      for (int j = 0; j < f; ++j) {
+        const uint8_t* p = rows[j] + 3 * f * x;
+        for (int i = 0; i < f; ++i) s0 += p[3 * i], s1 += p[3 * i + 1], s2 += p[3 * i + 2];
+      }
+      out[x] = table[ColourLut::Index(s0 >> shift, s1 >> shift, s2 >> shift)];
+    }
+  }
+}
+
+// Full-resolution mask of one class inside rect of the image.
+void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, int label,
+              cv::Mat& mask) {
+  mask.create(rect.size(), CV_8U);
+  const uint8_t* table = lut.data();
+  for (int y = 0; y < rect.height; ++y) {
+    const uint8_t* p = bgr.ptr<uint8_t>(rect.y + y) + 3 * rect.x;
+    uint8_t* out = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < rect.width; ++x, p += 3) {
+      out[x] = table[ColourLut::Index(p[0], p[1], p[2])] == label ? 255 : 0;
+    }
+  }
+}
+
+}  // namespace
+
+DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera,
+                                   const cv::Mat& depth) {
+  ThrowUnless(!bgr.empty(), "detect: empty image");
+  ThrowUnless(bgr.type() == CV_8UC3, "detect: image must be 8-bit, 3 channels (BGR)");
+  if (camera) {
+    ThrowUnless(bgr.cols == camera->width && bgr.rows == camera->height,
+                "detect: image is " + std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows) +
+                    " but the camera model is " + std::to_string(camera->width) + "x" +
+                    std::to_string(camera->height));
+  }
+  ThrowUnless(depth.empty() || (depth.type() == CV_32F && depth.size() == bgr.size()),
+              "detect: depth must be CV_32F of the image's size");
+  Workspace& ws = *ws_;
+  DetectionResult result;
+
+  // 1. Crop: the image of the table region (camera), or the configured ROI, or everything.
+  const cv::Rect whole(0, 0, bgr.cols, bgr.rows);
+  if (camera) {
+    result.crop = perception::TableCrop(*camera, config_.table, config_.family) & whole;
+  } else {
+    result.crop = config_.roi ? (*config_.roi & whole) : whole;
+  }
+  if (result.crop.area() == 0) return result;
+  const cv::Mat crop = bgr(result.crop);
+
+  // 2. Normalise: white balance against the table, then the unit-RGB-vector classes (LUT).
+  const std::array<float, 3> gains = config_.white_balance
+                                         ? perception::WhiteBalanceGains(crop, ws.samples)
+                                         : std::array<float, 3>{1, 1, 1};
+  ws.lut.Build(config_.colours, gains);
+
+  // Sizes in pixels: from the family through the camera, or a fraction of the crop.
+  const perception::PixelScale scale =
+      camera ? perception::EstimateScale(*camera, config_.table, result.crop, config_.family)
+             : perception::PixelScale{};
+  const double min_area =
+      camera ? scale.min_brick_area_px : config_.min_area_frac * result.crop.area();
+
+  // 3. Segment at reduced resolution.
+  int f = config_.downsample;
+  if (f == 0) f = result.crop.width >= 480 && min_area >= 200 ? 2 : 1;
+  CoarseLabels(crop, f, ws.lut, ws.labels);
+
+  perception::BlobContext ctx{bgr, depth, camera, &config_, &scale, min_area, &result};
+  for (size_t k = 0; k < config_.colours.size(); ++k) {
+    const int label = static_cast<int>(k) + 1;
+    cv::compare(ws.labels, label, ws.coarse_mask, cv::CMP_EQ);
+    cv::findContours(ws.coarse_mask, ws.coarse_contours, cv::RETR_EXTERNAL,
+                     cv::CHAIN_APPROX_SIMPLE);
+    for (size_t ci = 0; ci < ws.coarse_contours.size(); ++ci) {
+      auto& coarse = ws.coarse_contours[ci];
+      const double coarse_area = cv::contourArea(coarse) * f * f;
+      if (coarse_area < 0.5 * min_area) {
+        if (coarse_area >= 0.1 * min_area) {
+          const cv::Rect r = cv::boundingRect(coarse);
+          result.rejected.push_back(
+              {config_.colours[k].name, result.crop.x + f * (r.x + 0.5 * r.width),
+               result.crop.y + f * (r.y + 0.5 * r.height), coarse_area, "too small"});
+        }
+        continue;
+      }
+      // 4. Refine at full resolution inside the coarse blob's box, gated by the coarse blob.
+      const cv::Rect cb = cv::boundingRect(coarse);
+      const int pad = 2 * f + 2;
+      const cv::Rect box = cv::Rect(result.crop.x + f * cb.x - pad, result.crop.y + f * cb.y - pad,
+                                    f * cb.width + 2 * pad, f * cb.height + 2 * pad) &
+                           result.crop;
+      FineMask(bgr, box, ws.lut, label, ws.fine_mask);
+      ws.gate = cv::Mat::zeros(box.size(), CV_8U);
+      for (cv::Point& p : coarse) {
+        p = cv::Point(result.crop.x + f * p.x + f / 2 - box.x,
+                      result.crop.y + f * p.y + f / 2 - box.y);
+      }
+      cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, cv::FILLED);
+      cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, 2 * f + 1);
+      cv::bitwise_and(ws.fine_mask, ws.gate, ws.fine_mask);
+      cv::morphologyEx(ws.fine_mask, ws.fine_mask, cv::MORPH_OPEN,
+                       cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+      cv::findContours(ws.fine_mask, ws.fine_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+      for (size_t fi = 0; fi < ws.fine_contours.size(); ++fi) {
+        const double area = cv::contourArea(ws.fine_contours[fi]);
+        if (area < 0.5 * min_area) continue;
+        ws.blob = cv::Mat::zeros(box.size(), CV_8U);
+        cv::drawContours(ws.blob, ws.fine_contours, int(fi), 255, cv::FILLED);
+        // 5. Split touching bricks, then fit, measure and check each part.
+        const std::vector<cv::Mat> parts =
+            perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split);
+        for (const cv::Mat& part : parts) {
+          perception::AnalysePart(ctx, config_.colours[k].name, part, box, parts.size() > 1,
+                                  ws.part_contours);
+        }
+      }
+    }
+  }
+  return result;
+}
+
+}  // namespace brickkit
