@@ -22,10 +22,12 @@ inline Eigen::Matrix3d AxisRotation(const Eigen::Vector3d& u, double angle) {
 }  // namespace
 
 void CheckFinite(const JointVector& q, const char* what) {
+  if (q.allFinite()) return;  // the message is built only on failure: no allocation here
   for (int i = 0; i < kChainDof; ++i) {
-    ThrowUnless(std::isfinite(q[i]), std::string(what) + ": entry " + std::to_string(i) +
-                                         " (joint " + std::to_string(i + 1) +
-                                         ") is not finite: " + std::to_string(q[i]));
+    if (!std::isfinite(q[i])) {
+      throw InputError(std::string(what) + ": entry " + std::to_string(i) + " (joint " +
+                       std::to_string(i + 1) + ") is not finite: " + std::to_string(q[i]));
+    }
   }
 }
 
@@ -42,7 +44,16 @@ void ForwardKinematics(const Chain& chain, const JointVector& q, Eigen::Isometry
     R = R * X.linear();
     axis_B[i] = R * chain.joint_axis(i);
     origin_B[i] = p;
-    R = R * AxisRotation(chain.joint_axis(i), q[i]);
+    const Eigen::Vector3d& u = chain.joint_axis(i);
+    if (u.x() == 0 && u.y() == 0) {  // about z (every Panda joint): turn two columns
+      const double c = std::cos(q[i]);
+      const double s = u.z() > 0 ? std::sin(q[i]) : -std::sin(q[i]);
+      const Eigen::Vector3d x = R.col(0);
+      R.col(0) = c * x + s * R.col(1);
+      R.col(1) = c * R.col(1) - s * x;
+    } else {
+      R = R * AxisRotation(u, q[i]);
+    }
   }
   const Eigen::Isometry3d& X_tip = chain.tip_offset();
   p += R * X_tip.translation();

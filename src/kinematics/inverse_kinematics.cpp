@@ -124,8 +124,9 @@ IkResult SolveIk(const Chain& chain, const Eigen::Isometry3d& X_BT_target,
   ThrowUnless(X_BT_target.matrix().allFinite(), "IK target pose is not finite");
   ThrowUnless(options.max_iterations > 0 && options.max_restarts >= 0,
               "IK options: max_iterations must be positive and max_restarts non-negative");
-  ThrowUnless(!options.yaw_modulo_pi || TcpOnLastAxis(chain),
-              "IK options: yaw_modulo_pi needs the tip " + chain.tip() + " on joint 7's axis");
+  if (options.yaw_modulo_pi && !TcpOnLastAxis(chain))
+    throw InputError("IK options: yaw_modulo_pi needs the tip " + chain.tip() +
+                     " on joint 7's axis");
   const bool free_last = options.yaw_modulo_pi;
   const JointVector lower = chain.lower();
   const JointVector upper = chain.upper();
