@@ -149,7 +149,7 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
   cv::convexHull(contour, hull, false, false);
   std::vector<cv::Vec4i> defects;
   if (hull.size() > 3) cv::convexityDefects(contour, hull, defects);
-  const double min_depth = 0.08 * std::sqrt(double(cv::countNonZero(blob)));
+  const double min_depth = 0.04 * std::sqrt(double(cv::countNonZero(blob)));
   const double reach = rect.size.width + rect.size.height;
 
   std::vector<cv::Mat> best;

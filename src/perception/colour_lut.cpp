@@ -63,9 +63,10 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
     for (int qg = 0; qg < kLevels; ++qg) {
       for (int qr = 0; qr < kLevels; ++qr) {
         // The centre of the quantisation cell, scaled to [0, 1] and white-balanced.
-        const double r = (qr + 0.5) * step / 255.0 * gains_rgb[0];
-        const double g = (qg + 0.5) * step / 255.0 * gains_rgb[1];
-        const double b = (qb + 0.5) * step / 255.0 * gains_rgb[2];
+        // Clipped like a sensor: a blown-out highlight stays white after the gains.
+        const double r = std::min(1.0, (qr + 0.5) * step / 255.0 * gains_rgb[0]);
+        const double g = std::min(1.0, (qg + 0.5) * step / 255.0 * gains_rgb[1]);
+        const double b = std::min(1.0, (qb + 0.5) * step / 255.0 * gains_rgb[2]);
         table_[(qb << (2 * kBits)) | (qg << kBits) | qr] =
             static_cast<uint8_t>(ClassifyRgb(classes, r, g, b));
       }

@@ -91,7 +91,7 @@ PerceptionConfig DefaultPerceptionConfig() {
   // cyan at 33 deg from blue, light grey at 3 deg of chroma) and on the real photographs.
   c.colours = {
       {"red", {0.706, 0.0, 0.0}, 14.0, 8.0, 0.10},
-      {"blue", {0.0, 0.341, 0.651}, 20.0, 8.0, 0.08},
+      {"blue", {0.0, 0.341, 0.651}, 20.0, 6.0, 0.08},
   };
   c.family = FamilyPreset("lego");
   return c;
