@@ -10,9 +10,9 @@
 namespace brickkit {
 
 struct CameraModel {
-  int width = 640;   // image width, pixels
-  int height = 480;  // image height, pixels
-  double fx = 0, fy = 0, cx = 0, cy = 0;                  // intrinsics, pixels
+  int width = 640;                                         // image width, pixels
+  int height = 480;                                        // image height, pixels
+  double fx = 0, fy = 0, cx = 0, cy = 0;                   // intrinsics, pixels
   Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  // camera (optical) in base frame
 
   // Intrinsics of a MuJoCo camera: square pixels from the vertical field of view (degrees),

@@ -8,8 +8,8 @@
 namespace brickkit {
 
 struct Frame {
-  cv::Mat bgr;         // CV_8UC3, OpenCV's BGR channel order, row 0 at the top
-  cv::Mat depth;       // CV_32FC1 metric depth along the optical axis (m); empty if none
+  cv::Mat bgr;             // CV_8UC3, OpenCV's BGR channel order, row 0 at the top
+  cv::Mat depth;           // CV_32FC1 metric depth along the optical axis (m); empty if none
   double timestamp_s = 0;  // capture time (sim time in simulation), s
   CameraModel camera;
 };

@@ -43,8 +43,8 @@ struct CameraSpec {
 
 struct LightSpec {
   Range count{1, 1};
-  Range intensity{0.6, 0.6};        // diffuse level of each light
-  Range elevation_deg{70, 70};      // angle of the light direction above the table plane
+  Range intensity{0.6, 0.6};    // total diffuse level, shared equally by the lights
+  Range elevation_deg{70, 70};  // angle of the light direction above the table plane
   Range azimuth_deg{0, 360};
   Range temperature_k{5500, 5500};  // colour temperature
   Range ambient{0.25, 0.25};
@@ -74,7 +74,7 @@ struct DistractorSpec {
   Range bricks{0, 0};
   Range cylinders{0, 0};
   Range tools{0, 0};
-  Range shapes{0, 0};                     // connected bricks forming L or T
+  Range shapes{0, 0};  // connected bricks forming L or T
   std::vector<std::string> shape_colours{"red", "blue"};
 };
 
@@ -100,8 +100,9 @@ struct SceneSpec {
   LightSpec lights;
   ShadowSpec shadows;
   Range region_x{0.3, 0.65}, region_y{-0.2, 0.3};  // where bricks are placed, in B
-  double min_gap = 0.03;  // m between the bounding circles of placed units
+  double min_gap = 0.03;                           // m between the bounding circles of placed units
   std::vector<BrickGroup> bricks;
+  int bricks_line = 0;  // where the bricks were given, for messages
   ClusterSpec clusters;
   DistractorSpec distractors;
   std::vector<BrickEvent> events;

@@ -33,9 +33,9 @@ std::string ReadTextFile(const std::string& path);
 class SimWorld {
  public:
   struct BrickState {
-    Eigen::Isometry3d pose;     // body frame (centre of the brick body) in B
-    Eigen::Vector3d velocity;   // linear, m/s
-    Eigen::Vector3d angular;    // rad/s
+    Eigen::Isometry3d pose;    // body frame (centre of the brick body) in B
+    Eigen::Vector3d velocity;  // linear, m/s
+    Eigen::Vector3d angular;   // rad/s
   };
 
   // Compiles the world and puts the arm in the scene's posture (not yet settled).

@@ -16,10 +16,10 @@ struct BrickTruth {
   int id = 0;
   std::string colour;
   std::string size;
-  Eigen::Vector3d dims = Eigen::Vector3d::Zero();  // length, width, height, m
+  Eigen::Vector3d dims = Eigen::Vector3d::Zero();    // length, width, height, m
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // in B, m
-  double yaw = 0;       // rad in [0, pi)
-  double u = 0, v = 0;  // the top face's centre in the image, pixels
+  double yaw = 0;                                    // rad in [0, pi)
+  double u = 0, v = 0;                               // the top face's centre in the image, pixels
   double visible_fraction = 0;  // share of 3x3 points on the top face the camera sees
   bool visible = false;         // visible_fraction >= kVisibleFraction
   bool in_bin = false;          // inside the bin's walls

@@ -63,7 +63,7 @@ struct World {
   std::vector<PlacedLight> lights;
   double ambient = 0.25;
   Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  // true camera pose (optical)
-  double noise_sigma = 0;  // image noise, 8-bit levels
+  double noise_sigma = 0;                                  // image noise, 8-bit levels
   std::optional<Forearm> forearm;
 };
 

@@ -52,8 +52,7 @@ int RenderMain(int argc, char** argv) {
   app.add_option("--scene", scene_file, "scene file (YAML)")->required();
   app.add_option("--seed", seed_text, "random seed (whole number)");
   app.add_option("--out", out, "colour image (.png)")->required();
-  app.add_option("--depth", depth_out,
-                 "depth image: .png (uint16, 0.1 mm) or .tiff (float32, m)");
+  app.add_option("--depth", depth_out, "depth image: .png (uint16, 0.1 mm) or .tiff (float32, m)");
   app.add_option("--truth", truth_out, "ground truth (.json)");
   app.add_option("--camera-out", camera_out, "camera file for detect --camera (.yaml)");
 

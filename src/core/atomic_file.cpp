@@ -14,8 +14,8 @@ namespace {
 std::string TempSibling(const std::string& path) {
   const std::filesystem::path p(path);
   // Keep the extension so that writers choosing a format by it (cv::imwrite) still can.
-  return (p.parent_path() / ("." + p.stem().string() + ".tmp" + std::to_string(::getpid()) +
-                             p.extension().string()))
+  return (p.parent_path() /
+          ("." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string()))
       .string();
 }
 }  // namespace

@@ -51,12 +51,11 @@ namespace {
 
 double RequireNumber(const YAML::Node& root, const std::string& key, const std::string& path) {
   const YAML::Node n = root[key];
-  ThrowUnless(n.IsDefined() && n.IsScalar(),
-              path + ": missing or non-scalar field '" + key + "'");
+  ThrowUnless(n.IsDefined() && n.IsScalar(), path + ": missing or non-scalar field '" + key + "'");
   try {
     const double value = n.as<double>();
-    ThrowUnless(std::isfinite(value), path + ":" + std::to_string(n.Mark().line + 1) +
-                                          ": field '" + key + "' is not finite");
+    ThrowUnless(std::isfinite(value), path + ":" + std::to_string(n.Mark().line + 1) + ": field '" +
+                                          key + "' is not finite");
     return value;
   } catch (const YAML::BadConversion&) {
     throw InputError(path + ":" + std::to_string(n.Mark().line + 1) + ": field '" + key +
@@ -95,8 +94,8 @@ CameraModel LoadCameraModel(const std::string& path) {
     try {
       m(i / 4, i % 4) = x[i].as<double>();
     } catch (const YAML::BadConversion&) {
-      throw InputError(path + ":" + std::to_string(x[i].Mark().line + 1) +
-                       ": X_BC element " + std::to_string(i) + " is not a number");
+      throw InputError(path + ":" + std::to_string(x[i].Mark().line + 1) + ": X_BC element " +
+                       std::to_string(i) + " is not a number");
     }
   }
   const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();

@@ -15,8 +15,8 @@ YamlField YamlField::LoadFile(const std::string& file) {
   try {
     return YamlField(YAML::LoadFile(file), file, "");
   } catch (const YAML::Exception& e) {
-    throw InputError(file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " +
-                     e.msg);
+    throw InputError(file + ":" + std::to_string(e.mark.line + 1) +
+                     ": YAML syntax error: " + e.msg);
   }
 }
 
@@ -26,7 +26,9 @@ std::string YamlField::Where() const {
   return w;
 }
 
-void YamlField::Fail(const std::string& problem) const { throw InputError(Where() + ": " + problem); }
+void YamlField::Fail(const std::string& problem) const {
+  throw InputError(Where() + ": " + problem);
+}
 
 void YamlField::ExpectMap(std::initializer_list<const char*> known) const {
   if (!node_.IsMap()) Fail("expected a mapping of fields");

@@ -33,7 +33,7 @@ class YamlField {
   // Throws unless this is a mapping whose keys are all in `known`.
   void ExpectMap(std::initializer_list<const char*> known) const;
   YamlField operator[](const std::string& key) const;  // child of a mapping (may be undefined)
-  std::vector<YamlField> Items() const;                 // elements of a sequence (throws if not)
+  std::vector<YamlField> Items() const;                // elements of a sequence (throws if not)
 
   double AsDouble() const;
   int AsInt() const;

@@ -1,7 +1,7 @@
 // WorldToMjcf: the generated MJCF of a world. Plain string building; every number is printed
 // with enough digits that the same world always gives the same text.
+#include <cmath>
 #include <cstdio>
-#include <set>
 #include <sstream>
 
 #include "brickkit/colour.hpp"
@@ -16,7 +16,9 @@ std::string Num(double v) {
   std::snprintf(buf, sizeof(buf), "%.9g", v);
   return buf;
 }
-std::string Vec(const Eigen::Vector3d& v) { return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z()); }
+std::string Vec(const Eigen::Vector3d& v) {
+  return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z());
+}
 std::string Rgba(const Eigen::Vector3d& rgb, double a = 1) { return Vec(rgb) + " " + Num(a); }
 std::string YawQuat(double yaw) {
   return Num(std::cos(0.5 * yaw)) + " 0 0 " + Num(std::sin(0.5 * yaw));
@@ -35,9 +37,8 @@ void WriteBrickGeoms(std::ostringstream& x, const std::string& name, const Brick
     for (int j = 0; j < s.studs_w; ++j) {
       const double sx = (i - 0.5 * (s.studs_l - 1)) * kStudPitch;
       const double sy = (j - 0.5 * (s.studs_w - 1)) * kStudPitch;
-      x << "      <geom class=\"stud\" pos=\""
-        << Vec({sx, sy, 0.5 * s.height + 0.5 * kStudHeight}) << "\" material=\"mat_" << colour
-        << "\"/>\n";
+      x << "      <geom class=\"stud\" pos=\"" << Vec({sx, sy, 0.5 * s.height + 0.5 * kStudHeight})
+        << "\" material=\"mat_" << colour << "\"/>\n";
     }
 }
 
@@ -81,8 +82,8 @@ std::string WorldToMjcf(const World& w) {
     << "      <geom " << kStiffContact << " group=\"0\"/>\n"
     << "    </default>\n"
     << "    <default class=\"stud\">\n"
-    << "      <geom type=\"cylinder\" size=\"" << Num(kStudRadius) << " "
-    << Num(0.5 * kStudHeight) << "\" contype=\"0\" conaffinity=\"0\" mass=\"0\" group=\"1\"/>\n"
+    << "      <geom type=\"cylinder\" size=\"" << Num(kStudRadius) << " " << Num(0.5 * kStudHeight)
+    << "\" contype=\"0\" conaffinity=\"0\" mass=\"0\" group=\"1\"/>\n"
     << "    </default>\n"
     << "    <default class=\"fixture\">\n"
     << "      <geom " << kStiffContact << " group=\"0\"/>\n"
@@ -102,25 +103,27 @@ std::string WorldToMjcf(const World& w) {
       << (l.cast_shadow ? "true" : "false") << "\"/>\n";
   }
 
-  // The table: top at z = 0, on four legs over a floor.
+  // The table: top at z = 0, on four legs over a floor. Its top collides as a plane: MuJoCo
+  // 2.2.2's box-box collider returns spurious deep contacts between a 2.3 g brick and a box
+  // 70 times its size (seen: a resting brick launched at 60 m/s), while box-plane is exact.
   const double leg_h = 0.75;
   x << "    <geom name=\"floor\" type=\"plane\" size=\"3 3 0.1\" pos=\"0 0 " << Num(-leg_h)
-    << "\" material=\"mat_floor\" class=\"fixture\"/>\n";
-  x << "    <geom name=\"table\" type=\"box\" class=\"fixture\" size=\""
-    << Vec({0.5 * s.table.size.x(), 0.5 * s.table.size.y(), 0.5 * s.table.thickness})
-    << "\" pos=\"" << Vec(table_c - Eigen::Vector3d(0, 0, 0.5 * s.table.thickness))
+    << "\" material=\"mat_floor\" contype=\"0\" conaffinity=\"0\"/>\n";
+  x << "    <geom name=\"table_top\" type=\"plane\" class=\"fixture\" size=\""
+    << Vec({0.5 * s.table.size.x(), 0.5 * s.table.size.y(), 0.1}) << "\" pos=\"" << Vec(table_c)
+    << "\" material=\"mat_table\"/>\n";
+  x << "    <geom name=\"table\" type=\"box\" class=\"visual_only\" size=\""
+    << Vec({0.5 * s.table.size.x(), 0.5 * s.table.size.y(), 0.5 * s.table.thickness - 0.0005})
+    << "\" pos=\"" << Vec(table_c - Eigen::Vector3d(0, 0, 0.5 * s.table.thickness + 0.0005))
     << "\" material=\"mat_table\"/>\n";
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector3d leg(table_c.x() + ((i & 1) ? 0.45 : -0.45) * s.table.size.x(),
                               table_c.y() + ((i & 2) ? 0.45 : -0.45) * s.table.size.y(),
                               -0.5 * (leg_h + s.table.thickness));
-    x << "    <geom type=\"cylinder\" class=\"fixture\" size=\"0.025 "
+    x << "    <geom type=\"cylinder\" class=\"visual_only\" size=\"0.025 "
       << Num(0.5 * (leg_h - s.table.thickness)) << "\" pos=\"" << Vec(leg)
       << "\" material=\"mat_metal\"/>\n";
   }
-  // A shelf under the table where bricks wait until a person drops them.
-  x << "    <geom name=\"staging_shelf\" type=\"box\" class=\"fixture\" size=\"0.5 0.5 0.01\" "
-    << "pos=\"" << Vec({table_c.x(), table_c.y(), -0.5 - 0.01}) << "\" material=\"mat_metal\"/>\n";
 
   // The kit bin: a floor and four walls that bricks really fall between.
   {
@@ -128,15 +131,25 @@ std::string WorldToMjcf(const World& w) {
     const Eigen::Vector3d h = 0.5 * b.size;
     const double t = 0.5 * b.wall;
     x << "    <body name=\"bin\" pos=\"" << Vec({b.centre.x(), b.centre.y(), 0}) << "\">\n";
-    x << "      <geom name=\"bin_floor\" type=\"box\" class=\"fixture\" size=\""
-      << Vec({h.x(), h.y(), t}) << "\" pos=\"0 0 " << Num(t) << "\" material=\"mat_"
-      << b.colour << "\"/>\n";
+    // The floor is tiled so that no box a brick lands on is much larger than the brick (see
+    // the table above).
+    const int nx = static_cast<int>(std::ceil(b.size.x() / 0.04)),
+              ny = static_cast<int>(std::ceil(b.size.y() / 0.04));
+    for (int i = 0; i < nx; ++i)
+      for (int k = 0; k < ny; ++k) {
+        const Eigen::Vector3d tile(h.x() / nx, h.y() / ny, t);
+        const Eigen::Vector3d pos(-h.x() + (2 * i + 1) * tile.x(), -h.y() + (2 * k + 1) * tile.y(),
+                                  t);
+        x << "      <geom name=\"bin_floor_" << i << "_" << k
+          << "\" type=\"box\" class=\"fixture\" size=\"" << Vec(tile) << "\" pos=\"" << Vec(pos)
+          << "\" material=\"mat_" << b.colour << "\"/>\n";
+      }
     const char* names[] = {"bin_wall_xp", "bin_wall_xn", "bin_wall_yp", "bin_wall_yn"};
     for (int i = 0; i < 4; ++i) {
       const double sign = (i % 2 == 0) ? 1 : -1;
       const bool along_y = i < 2;  // walls at +-x run along y
-      const Eigen::Vector3d size = along_y ? Eigen::Vector3d(t, h.y(), h.z())
-                                           : Eigen::Vector3d(h.x() - b.wall, t, h.z());
+      const Eigen::Vector3d size =
+          along_y ? Eigen::Vector3d(t, h.y(), h.z()) : Eigen::Vector3d(h.x() - b.wall, t, h.z());
       const Eigen::Vector3d pos = along_y ? Eigen::Vector3d(sign * (h.x() - t), 0, h.z())
                                           : Eigen::Vector3d(0, sign * (h.y() - t), h.z());
       x << "      <geom name=\"" << names[i] << "\" type=\"box\" class=\"fixture\" size=\""
@@ -150,8 +163,8 @@ std::string WorldToMjcf(const World& w) {
   {
     const Eigen::Matrix3d R = w.X_BC.linear();
     const Eigen::Vector3d p = w.X_BC.translation();
-    x << "    <camera name=\"overhead\" pos=\"" << Vec(p) << "\" xyaxes=\"" << Vec(R.col(0))
-      << " " << Vec(-R.col(1)) << "\" fovy=\"" << Num(s.camera.fovy_deg) << "\"/>\n";
+    x << "    <camera name=\"overhead\" pos=\"" << Vec(p) << "\" xyaxes=\"" << Vec(R.col(0)) << " "
+      << Vec(-R.col(1)) << "\" fovy=\"" << Num(s.camera.fovy_deg) << "\"/>\n";
     if (s.shadows.pole) {
       const Eigen::Vector3d nominal = s.camera.position;
       const Eigen::Vector3d foot(s.table.centre.x() + 0.5 * s.table.size.x() - 0.06,
@@ -170,8 +183,8 @@ std::string WorldToMjcf(const World& w) {
 
   for (const PlacedBrick& b : w.bricks) {
     const Eigen::Vector3d p = b.position;
-    x << "    <body name=\"brick_" << b.id << "\" pos=\"" << Vec(p) << "\" quat=\"" << YawQuat(b.yaw)
-      << "\">\n      <freejoint name=\"brick_" << b.id << "\"/>\n";
+    x << "    <body name=\"brick_" << b.id << "\" pos=\"" << Vec(p) << "\" quat=\""
+      << YawQuat(b.yaw) << "\">\n      <freejoint name=\"brick_" << b.id << "\"/>\n";
     WriteBrickGeoms(x, "brick_" + std::to_string(b.id), b.size, b.colour);
     x << "    </body>\n";
   }
@@ -203,7 +216,8 @@ std::string WorldToMjcf(const World& w) {
       << "      <geom name=\"wrist\" type=\"capsule\" class=\"visual_only\" size=\""
       << Num(0.85 * f.radius) << "\" fromto=\"" << Vec(0.5 * d) << " " << Vec(d)
       << "\" material=\"mat_skin\"/>\n"
-      << "      <geom name=\"hand\" type=\"ellipsoid\" class=\"visual_only\" size=\"0.05 0.045 0.018\" pos=\""
+      << "      <geom name=\"hand\" type=\"ellipsoid\" class=\"visual_only\" size=\"0.05 0.045 "
+         "0.018\" pos=\""
       << Vec(d + 0.05 * d.normalized()) << "\" material=\"mat_skin\"/>\n"
       << "    </body>\n";
   }

@@ -113,8 +113,8 @@ void ReadCamera(const YamlField& f, CameraSpec& c) {
 
 void ReadLights(const YamlField& f, LightSpec& l) {
   if (!f.defined()) return;
-  f.ExpectMap({"count", "intensity", "elevation_deg", "azimuth_deg", "temperature_k",
-               "ambient", "shadows"});
+  f.ExpectMap({"count", "intensity", "elevation_deg", "azimuth_deg", "temperature_k", "ambient",
+               "shadows"});
   l.count = Count(f["count"], l.count);
   if (l.count[0] < 1 || l.count[1] > 4) f["count"].Fail("between 1 and 4 lights");
   l.intensity = f.GetRange("intensity", l.intensity);
@@ -141,6 +141,7 @@ void ReadShadows(const YamlField& f, ShadowSpec& s) {
 void ReadBricks(const YamlField& f, SceneSpec& s) {
   if (!f.defined()) return;
   f.ExpectMap({"region", "min_gap", "groups", "clusters"});
+  s.bricks_line = f.line();
   if (const YamlField r = f["region"]; r.defined()) {
     r.ExpectMap({"x", "y"});
     s.region_x = r.RequireField("x").AsRange();
@@ -154,7 +155,8 @@ void ReadBricks(const YamlField& f, SceneSpec& s) {
       BrickGroup group;
       group.colour = Colour(item.RequireField("colour"));
       group.count = Count(item.RequireField("count"), {0, 0});
-      group.sizes = item["sizes"].defined() ? Sizes(item["sizes"]) : std::vector<std::string>{"2x4"};
+      group.sizes =
+          item["sizes"].defined() ? Sizes(item["sizes"]) : std::vector<std::string>{"2x4"};
       group.line = item.line();
       s.bricks.push_back(group);
     }
@@ -232,8 +234,8 @@ SceneSpec LoadSceneSpec(const std::string& path) {
   ReadEvents(root["events"], s);
 
   // The placement region must lie on the table, clear of the bin.
-  const YamlField region = root["bricks"]["region"].defined() ? root["bricks"]["region"]
-                                                               : root["bricks"];
+  const YamlField region =
+      root["bricks"]["region"].defined() ? root["bricks"]["region"] : root["bricks"];
   for (double x : s.region_x)
     for (double y : s.region_y)
       if (!OnTable(s.table, x, y, 0.01))

@@ -77,9 +77,8 @@ std::vector<Footprint> ClusterLayout(const std::vector<BrickSize>& sizes, Rng& r
       const Footprint* far = &out[0];
       for (const Footprint& f : out)
         if (f.centre.x() + f.half.x() > far->centre.x() + far->half.x()) far = &f;
-      out.push_back({{far->centre.x() + far->half.x() + half.x() + kTouchGap, far->centre.y()},
-                     half,
-                     0});
+      out.push_back(
+          {{far->centre.x() + far->half.x() + half.x() + kTouchGap, far->centre.y()}, half, 0});
     }
   }
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
@@ -124,10 +123,10 @@ std::vector<Part> ShapeParts(const std::string& kind) {
 Eigen::Vector3d ColourOfTemperature(double kelvin) {
   // Black-body chromaticity in sRGB (brightest channel 1), tabulated every 500 K.
   static const double table[][4] = {
-      {1500, 1.000, 0.427, 0.000}, {2000, 1.000, 0.541, 0.071}, {2500, 1.000, 0.633, 0.282},
-      {3000, 1.000, 0.706, 0.420}, {3500, 1.000, 0.767, 0.538}, {4000, 1.000, 0.820, 0.639},
-      {4500, 1.000, 0.867, 0.728}, {5000, 1.000, 0.894, 0.808}, {5500, 1.000, 0.925, 0.878},
-      {6000, 1.000, 0.953, 0.937}, {6500, 1.000, 0.976, 0.992}, {7000, 0.961, 0.953, 1.000},
+      {1500, 1.000, 0.427, 0.000}, {2000, 1.000, 0.541, 0.071},  {2500, 1.000, 0.633, 0.282},
+      {3000, 1.000, 0.706, 0.420}, {3500, 1.000, 0.767, 0.538},  {4000, 1.000, 0.820, 0.639},
+      {4500, 1.000, 0.867, 0.728}, {5000, 1.000, 0.894, 0.808},  {5500, 1.000, 0.925, 0.878},
+      {6000, 1.000, 0.953, 0.937}, {6500, 1.000, 0.976, 0.992},  {7000, 0.961, 0.953, 1.000},
       {8000, 0.890, 0.914, 1.000}, {10000, 0.788, 0.855, 1.000}, {12000, 0.733, 0.812, 1.000}};
   constexpr int n = sizeof(table) / sizeof(table[0]);
   kelvin = std::clamp(kelvin, table[0][0], table[n - 1][0]);
@@ -155,9 +154,11 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
     const double el = Deg(Draw(rng_light, ls.elevation_deg));
     const double az = Deg(Draw(rng_light, ls.azimuth_deg));
     PlacedLight l;
-    l.direction = -Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
-                                   std::sin(el));
-    l.diffuse = Draw(rng_light, ls.intensity) * ColourOfTemperature(Draw(rng_light, ls.temperature_k));
+    l.direction =
+        -Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    // The intensity is the total of all lights: more lights means softer, not brighter.
+    l.diffuse = Draw(rng_light, ls.intensity) / n_lights *
+                ColourOfTemperature(Draw(rng_light, ls.temperature_k));
     l.cast_shadow = ls.shadows;
     w.lights.push_back(l);
   }
@@ -171,7 +172,9 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
                                         rng_camera.Uniform(-j, j));
   const Eigen::Vector3d dr(rng_camera.Uniform(-ja, ja), rng_camera.Uniform(-ja, ja),
                            rng_camera.Uniform(-ja, ja));
-  if (dr.norm() > 0) X_BC.linear() = X_BC.linear() * Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix();
+  if (dr.norm() > 0)
+    X_BC.linear() =
+        X_BC.linear() * Eigen::AngleAxisd(dr.norm(), dr.normalized()).toRotationMatrix();
   w.X_BC = X_BC;
   w.noise_sigma = Draw(rng_camera, cs.noise_sigma);
 
@@ -182,7 +185,8 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
       PlacedBrick b;
       b.id = static_cast<int>(w.bricks.size());
       b.colour = g.colour;
-      b.size = BrickSizeByName(g.sizes[rng_bricks.UniformInt(0, static_cast<int>(g.sizes.size()) - 1)]);
+      b.size =
+          BrickSizeByName(g.sizes[rng_bricks.UniformInt(0, static_cast<int>(g.sizes.size()) - 1)]);
       w.bricks.push_back(b);
     }
   }
@@ -194,7 +198,8 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
   for (int c = 0; c < n_clusters; ++c) {
     const int want = DrawCount(rng_bricks, spec.clusters.size);
     std::vector<int> free;
-    for (size_t i = 0; i < w.bricks.size(); ++i) if (!used[i]) free.push_back(static_cast<int>(i));
+    for (size_t i = 0; i < w.bricks.size(); ++i)
+      if (!used[i]) free.push_back(static_cast<int>(i));
     if (free.size() < 2) break;
     std::vector<int> members = {free[rng_bricks.UniformInt(0, static_cast<int>(free.size()) - 1)]};
     for (int i : free) {
@@ -230,10 +235,12 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
   };
   const int n_dbricks = DrawCount(rng_distract, ds.bricks);
   for (int i = 0; i < n_dbricks; ++i) {
-    const BrickSize& s = BrickFamily()[rng_distract.UniformInt(0, static_cast<int>(BrickFamily().size()) - 1)];
+    const BrickSize& s =
+        BrickFamily()[rng_distract.UniformInt(0, static_cast<int>(BrickFamily().size()) - 1)];
     PlacedDistractor d;
     d.kind = "brick";
-    d.colour = ds.brick_colours[rng_distract.UniformInt(0, static_cast<int>(ds.brick_colours.size()) - 1)];
+    d.colour =
+        ds.brick_colours[rng_distract.UniformInt(0, static_cast<int>(ds.brick_colours.size()) - 1)];
     const Eigen::Vector3d half(0.5 * s.length, 0.5 * s.width, 0.5 * s.height);
     d.parts = {{Part::Shape::kBox, half, {0, 0, half.z()}, 0}};
     d.mass = s.mass;
@@ -245,7 +252,8 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
     PlacedDistractor d;
     d.kind = "cylinder";
     d.colour = colours[rng_distract.UniformInt(0, 4)];
-    const double r = rng_distract.Uniform(0.008, 0.02), hh = 0.5 * rng_distract.Uniform(0.012, 0.05);
+    const double r = rng_distract.Uniform(0.008, 0.02),
+                 hh = 0.5 * rng_distract.Uniform(0.012, 0.05);
     d.parts = {{Part::Shape::kCylinder, {r, r, hh}, {0, 0, hh}, 0}};
     d.mass = 1000 * M_PI * r * r * 2 * hh * 0.5;
     add_distractor(d, {r, r});
@@ -267,13 +275,16 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
   for (int i = 0; i < n_shapes; ++i) {
     PlacedDistractor d;
     d.kind = rng_distract.Bernoulli(0.5) ? "L" : "T";
-    d.colour = ds.shape_colours[rng_distract.UniformInt(0, static_cast<int>(ds.shape_colours.size()) - 1)];
+    d.colour =
+        ds.shape_colours[rng_distract.UniformInt(0, static_cast<int>(ds.shape_colours.size()) - 1)];
     d.parts = ShapeParts(d.kind);
     d.mass = 2 * BrickSizeByName("2x4").mass;
     // Its bounding box, centred on the body origin for placement.
     Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
     for (const Part& p : d.parts) {
-      const Eigen::Vector2d h = std::abs(std::sin(p.yaw)) > 0.5 ? Eigen::Vector2d(p.half.y(), p.half.x()) : p.half.head<2>();
+      const Eigen::Vector2d h = std::abs(std::sin(p.yaw)) > 0.5
+                                    ? Eigen::Vector2d(p.half.y(), p.half.x())
+                                    : p.half.head<2>();
       lo = lo.cwiseMin(p.offset.head<2>() - h);
       hi = hi.cwiseMax(p.offset.head<2>() + h);
     }
@@ -284,8 +295,12 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
 
   // Place the units, largest first, by rejection sampling in the region.
   for (Unit& u : units) u.radius = BoundingRadius(u.members);
-  std::stable_sort(units.begin(), units.end(), [](const Unit& a, const Unit& b) { return a.radius > b.radius; });
-  struct Placed { Eigen::Vector2d c; double r; };
+  std::stable_sort(units.begin(), units.end(),
+                   [](const Unit& a, const Unit& b) { return a.radius > b.radius; });
+  struct Placed {
+    Eigen::Vector2d c;
+    double r;
+  };
   std::vector<Placed> placed;
   const Eigen::Vector2d bin_half = 0.5 * spec.bin.size.head<2>();
   for (const Unit& u : units) {
@@ -313,13 +328,15 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
       }
     }
     if (!ok)
-      throw InputError(spec.file + ": cannot place " + std::to_string(units.size()) +
+      throw InputError(spec.file + ":" + std::to_string(spec.bricks_line) + ": cannot place " +
+                       std::to_string(units.size()) +
                        " bricks and objects in the region with min_gap " +
                        std::to_string(spec.min_gap) + " m (seed " + std::to_string(seed) +
                        "): the counts are impossible for this region");
   }
 
-  // Bricks a person drops later wait on a shelf out of sight.
+  // Bricks a person drops later wait out of sight and out of reach, on the plane of the
+  // table top behind the robot.
   for (const BrickEvent& e : spec.events) {
     PlacedBrick b;
     b.id = static_cast<int>(w.bricks.size());
@@ -328,7 +345,7 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
     b.drop_time_s = e.time_s;
     b.drop_xy = e.xy;
     b.yaw = Deg(e.yaw_deg);
-    b.position = {-1.5 - 0.05 * b.id, 0.0, -0.5 + 0.5 * b.size.height + 0.0005};
+    b.position = {-1.0 - 0.05 * b.id, 0.8, 0.5 * b.size.height + 0.0005};
     w.bricks.push_back(b);
   }
 

@@ -1,0 +1,125 @@
+// The headless overhead camera: real OSMesa rendering, compared against the world's truth.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "brickkit/offscreen_renderer.hpp"
+#include "brickkit/scene.hpp"
+#include "brickkit/sim_world.hpp"
+#include "brickkit/truth.hpp"
+#include "test_util.hpp"
+
+namespace brickkit {
+namespace {
+
+using testing::SourcePath;
+
+struct Rendered {
+  cv::Mat bgr, depth;
+};
+
+Rendered Render(SimWorld& sim) {
+  OffscreenRenderer renderer(sim.model(), sim.camera().width, sim.camera().height);
+  Rendered r;
+  renderer.Render(sim.model(), sim.data(), sim.camera_id(), &r.bgr, &r.depth);
+  return r;
+}
+
+
+bool LooksLike(const std::string& colour, const cv::Vec3b& bgr) {
+  const int b = bgr[0], g = bgr[1], r = bgr[2];
+  if (colour == "red") return r > g + 50 && r > b + 50;
+  if (colour == "blue") return b > r + 40 && b > g + 10;
+  return false;
+}
+
+TEST(Render, ImageHasTheSceneResolutionAndIsNotBlank) {
+  SimWorld sim(GenerateWorld(LoadSceneSpec(SourcePath("scenes/demo1_simple.yaml")), 1));
+  sim.Settle();
+  const Rendered r = Render(sim);
+  EXPECT_EQ(r.bgr.cols, 640);
+  EXPECT_EQ(r.bgr.rows, 480);
+  EXPECT_EQ(r.bgr.type(), CV_8UC3);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(r.bgr, mean, stddev);
+  EXPECT_GT(mean[0], 120);  // mostly white table
+  EXPECT_GT(stddev[0], 5);  // with something on it
+}
+
+// The projected top-face centre of every visible brick lands on a pixel of its colour, and
+// the depth there is the camera's distance to the top face: the camera model, the renderer
+// and the truth agree.
+TEST(Render, VisibleBrickCentresLieOnPixelsOfTheirColour) {
+  int checked = 0;
+  for (const char* name : {"demo1_simple", "demo2_shapes", "demo3_clutter", "lighting"}) {
+    for (uint64_t seed = 10; seed < 13; ++seed) {
+      SceneSpec spec = LoadSceneSpec(SourcePath(std::string("scenes/") + name + ".yaml"));
+      spec.camera.noise_sigma = {0, 0};
+      SimWorld sim(GenerateWorld(spec, seed));
+      sim.Settle();
+      const Rendered r = Render(sim);
+      const CameraModel camera = sim.camera();
+      for (const BrickTruth& t : BrickTruths(sim)) {
+        if (!t.visible || t.visible_fraction < 1.0) continue;
+        SCOPED_TRACE(std::string(name) + " seed " + std::to_string(seed) + " brick " +
+                     std::to_string(t.id));
+        const int u = static_cast<int>(std::floor(t.u)), v = static_cast<int>(std::floor(t.v));
+        ASSERT_TRUE(u >= 0 && v >= 0 && u < r.bgr.cols && v < r.bgr.rows);
+        // The top face centre of a brick sits between studs: the pixel is the brick's plastic.
+        EXPECT_TRUE(LooksLike(t.colour, r.bgr.at<cv::Vec3b>(v, u)))
+            << t.colour << " brick at (" << u << ", " << v << ") is " << r.bgr.at<cv::Vec3b>(v, u);
+        const Eigen::Vector3d top = t.centre + Eigen::Vector3d(0, 0, 0.5 * t.dims.z());
+        const double expected = (camera.X_BC.inverse() * top).z();
+        EXPECT_NEAR(r.depth.at<float>(v, u), expected, 0.003);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 60);
+}
+
+TEST(Render, SameSeedSameBytesOtherSeedDifferent) {
+  const SceneSpec spec = LoadSceneSpec(SourcePath("scenes/regression.yaml"));
+  auto render = [&](uint64_t seed) {
+    SimWorld sim(GenerateWorld(spec, seed));
+    sim.Settle();
+    Rendered r = Render(sim);
+    AddImageNoise(r.bgr, sim.world().noise_sigma, seed);
+    return r.bgr;
+  };
+  const cv::Mat a = render(5), b = render(5), c = render(6);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
+  EXPECT_GT(cv::norm(a, c, cv::NORM_L1), 1000);
+}
+
+TEST(Render, AForearmOverABrickHidesItInTheTruth) {
+  SceneSpec spec = LoadSceneSpec(SourcePath("scenes/demo1_simple.yaml"));
+  World w = GenerateWorld(spec, 4);
+  const Eigen::Vector3d target = w.bricks[0].position;
+  w.forearm = Forearm{target + Eigen::Vector3d(0, 0.25, 0.2), target + Eigen::Vector3d(0, -0.02, 0.12), 0.04};
+  SimWorld sim(w);
+  sim.Settle();
+  const std::vector<BrickTruth> truth = BrickTruths(sim);
+  EXPECT_FALSE(truth[0].visible);
+  EXPECT_LT(truth[0].visible_fraction, 0.5);
+  const Rendered r = Render(sim);
+  EXPECT_FALSE(LooksLike(truth[0].colour, r.bgr.at<cv::Vec3b>(static_cast<int>(truth[0].v),
+                                                                static_cast<int>(truth[0].u))));
+  // The others are still seen.
+  for (size_t i = 1; i < truth.size(); ++i) EXPECT_TRUE(truth[i].visible) << "brick " << i;
+}
+
+TEST(Render, NoiseIsSeededAndHasTheRequestedSpread) {
+  cv::Mat flat(200, 200, CV_8UC3, cv::Scalar(128, 128, 128));
+  cv::Mat a = flat.clone(), b = flat.clone();
+  AddImageNoise(a, 3.0, 9);
+  AddImageNoise(b, 3.0, 9);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(a, mean, stddev);
+  EXPECT_NEAR(stddev[0], 3.0, 0.15);
+  EXPECT_NEAR(mean[0], 128, 0.2);
+}
+
+}  // namespace
+}  // namespace brickkit
