@@ -178,5 +178,3 @@ BENCHMARK(BM_Fk)->Arg(0)->Arg(1)->ArgName("jacobian");
 
 }  // namespace
 }  // namespace brickkit
-
-BENCHMARK_MAIN();
