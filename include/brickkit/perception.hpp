@@ -26,6 +26,10 @@ struct ColourClass {
   double hue_tolerance_deg = 15;
   double min_chroma_deg = 12;
   double min_value = 0.08;
+  // Dark pixels have noisy, greyish chroma (black plastic reads as dark blue): below
+  // dark_value they need at least dark_min_chroma_deg.
+  double dark_value = 0.5;
+  double dark_min_chroma_deg = 12;
 };
 
 // One member of the brick family: top face sides and height, m.

@@ -21,15 +21,18 @@ HueChroma ToHueChroma(double r, double g, double b) {
   return out;
 }
 
-int ClassifyRgb(const std::vector<ColourClass>& classes, double r, double g, double b) {
+namespace {
+
+int Classify(const std::vector<ColourClass>& classes, const std::vector<double>& ref_hues, double r,
+             double g, double b) {
   const HueChroma p = ToHueChroma(r, g, b);
   int best = 0;
   double best_distance = 1e9;
   for (size_t i = 0; i < classes.size(); ++i) {
     const ColourClass& c = classes[i];
     if (p.value < c.min_value || p.chroma_deg < c.min_chroma_deg) continue;
-    const HueChroma ref = ToHueChroma(c.rgb.x(), c.rgb.y(), c.rgb.z());
-    double d = std::abs(p.hue_deg - ref.hue_deg);
+    if (p.value < c.dark_value && p.chroma_deg < c.dark_min_chroma_deg) continue;
+    double d = std::abs(p.hue_deg - ref_hues[i]);
     if (d > 180) d = 360 - d;
     if (d <= c.hue_tolerance_deg && d < best_distance) {
       best_distance = d;
@@ -37,6 +40,19 @@ int ClassifyRgb(const std::vector<ColourClass>& classes, double r, double g, dou
     }
   }
   return best;
+}
+
+std::vector<double> RefHues(const std::vector<ColourClass>& classes) {
+  std::vector<double> hues;
+  for (const ColourClass& c : classes)
+    hues.push_back(ToHueChroma(c.rgb.x(), c.rgb.y(), c.rgb.z()).hue_deg);
+  return hues;
+}
+
+}  // namespace
+
+int ClassifyRgb(const std::vector<ColourClass>& classes, double r, double g, double b) {
+  return Classify(classes, RefHues(classes), r, g, b);
 }
 
 namespace {
@@ -47,6 +63,7 @@ size_t HashClasses(const std::vector<ColourClass>& classes) {
   for (const ColourClass& c : classes) {
     mix(c.rgb.x()), mix(c.rgb.y()), mix(c.rgb.z());
     mix(c.hue_tolerance_deg), mix(c.min_chroma_deg), mix(c.min_value);
+    mix(c.dark_value), mix(c.dark_min_chroma_deg);
   }
   return h;
 }
@@ -59,6 +76,7 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
   if (!table_.empty() && gains_rgb == gains_ && hash == classes_hash_) return;
   table_.assign(size_t{1} << (3 * kBits), 0);
   const double step = 256.0 / kLevels;
+  const std::vector<double> ref_hues = RefHues(classes);
   for (int qb = 0; qb < kLevels; ++qb) {
     for (int qg = 0; qg < kLevels; ++qg) {
       for (int qr = 0; qr < kLevels; ++qr) {
@@ -68,7 +86,7 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
         const double g = std::min(1.0, (qg + 0.5) * step / 255.0 * gains_rgb[1]);
         const double b = std::min(1.0, (qb + 0.5) * step / 255.0 * gains_rgb[2]);
         table_[(qb << (2 * kBits)) | (qg << kBits) | qr] =
-            static_cast<uint8_t>(ClassifyRgb(classes, r, g, b));
+            static_cast<uint8_t>(Classify(classes, ref_hues, r, g, b));
       }
     }
   }

@@ -66,7 +66,10 @@ void CheckKeys(const YAML::Node& map, const std::set<std::string>& known, const 
 }
 
 ColourClass ParseColour(const YAML::Node& n, const std::string& path) {
-  CheckKeys(n, {"name", "rgb", "hue_tolerance_deg", "min_chroma_deg", "min_value"}, "colour", path);
+  CheckKeys(n,
+            {"name", "rgb", "hue_tolerance_deg", "min_chroma_deg", "min_value", "dark_value",
+             "dark_min_chroma_deg"},
+            "colour", path);
   ThrowUnless(n["name"].IsScalar(), Where(path, n) + ": colour needs a 'name'");
   ColourClass c;
   c.name = n["name"].as<std::string>();
@@ -78,6 +81,9 @@ ColourClass ParseColour(const YAML::Node& n, const std::string& path) {
   if (n["hue_tolerance_deg"]) c.hue_tolerance_deg = Number(n["hue_tolerance_deg"], "hue", path);
   if (n["min_chroma_deg"]) c.min_chroma_deg = Number(n["min_chroma_deg"], "chroma", path);
   if (n["min_value"]) c.min_value = Number(n["min_value"], "min_value", path);
+  if (n["dark_value"]) c.dark_value = Number(n["dark_value"], "dark_value", path);
+  if (n["dark_min_chroma_deg"])
+    c.dark_min_chroma_deg = Number(n["dark_min_chroma_deg"], "dark_min_chroma_deg", path);
   ThrowUnless(c.hue_tolerance_deg > 0 && c.hue_tolerance_deg < 180,
               Where(path, n) + ": hue_tolerance_deg must be in (0, 180)");
   return c;
@@ -90,8 +96,8 @@ PerceptionConfig DefaultPerceptionConfig() {
   // Thresholds measured on the palette (orange at 28 deg of hue from red, magenta at -35 deg,
   // cyan at 33 deg from blue, light grey at 3 deg of chroma) and on the real photographs.
   c.colours = {
-      {"red", {0.706, 0.0, 0.0}, 14.0, 8.0, 0.10},
-      {"blue", {0.0, 0.341, 0.651}, 20.0, 6.0, 0.08},
+      {"red", {0.706, 0.0, 0.0}, 14.0, 8.0, 0.10, 0.5, 8.0},
+      {"blue", {0.0, 0.341, 0.651}, 16.0, 6.0, 0.10, 0.45, 12.0},
   };
   c.family = FamilyPreset("lego");
   return c;
