@@ -60,6 +60,18 @@ TEST(PickMotion, OnePickCycle) {
         ForwardKinematics(Panda(), plan.segments[3].trajectory.positions.back());
     EXPECT_LT((X_release.translation() - Eigen::Vector3d(0.5, -0.2, 0.2)).norm(), 1e-6);
     EXPECT_LT((plan.segments.back().trajectory.positions.back() - home).norm(), 1e-12);
+    double tcp_speed = 0;
+    for (const auto& s : plan.segments) {
+      const auto& q = s.trajectory.positions;
+      for (size_t k = 1; k < q.size(); ++k) {
+        tcp_speed = std::max(tcp_speed, (ForwardKinematics(Panda(), q[k]).translation() -
+                                         ForwardKinematics(Panda(), q[k - 1]).translation())
+                                                .norm() /
+                                            kControlPeriod);
+      }
+    }
+    EXPECT_LE(tcp_speed, cobot ? panda::kCobotTcpSpeed : panda::kMaxTcpSpeed);
+    std::printf("peak TCP speed %.3f m/s\n", tcp_speed);
     std::printf("pick cycle (%s), brick 0.4 m from the bin:", cobot ? "cobot" : "full speed");
     for (const auto& s : plan.segments)
       std::printf(" %s %.3f s", s.phase.c_str(), s.trajectory.duration());
