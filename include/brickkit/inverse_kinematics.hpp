@@ -35,13 +35,15 @@ struct IkOptions {
   int max_restarts = 50;                // attempts after the warm start
   // Null-space pull toward this posture (rad) with this gain (per iteration, 0..1).
   JointVector posture = JointVector(panda::kHomeQ.data());
-  double posture_gain = 0.2;
+  double posture_gain = 0.05;
   // The pull acts while the pose error (m and rad combined) is above this.
   double posture_cutoff = 1e-3;
-  // Damping floor added to the error-dependent damping (Sugihara's w_n).
+  // Damping lambda = error_damping * |e|^2 + damping (Sugihara's error-dependent damping with
+  // the floor w_n), e the pose error (m, rad).
+  double error_damping = 0.1;
   double damping = 1e-4;
   // Largest joint step per iteration (rad).
-  double max_step = 0.5;
+  double max_step = 1.0;
   // The target is symmetric under a turn of pi about the TCP's z axis (a parallel gripper):
   // joint 7 is then free during the solve and finally shifted by a multiple of pi to the value
   // farthest from its limits. Needs the TCP z axis to be joint 7's axis (true for the Panda).

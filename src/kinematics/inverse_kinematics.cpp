@@ -84,15 +84,19 @@ Attempt Descend(const Chain& chain, const Eigen::Isometry3d& X_target, JointVect
       return a;
     }
     if (it == o.max_iterations) break;
-    const double lambda = 0.5 * e.squaredNorm() + o.damping;
+    const double lambda = o.error_damping * e.squaredNorm() + o.damping;
     Matrix6d A = J * J.transpose();
     A.diagonal().array() += lambda;
     const Eigen::LLT<Matrix6d> llt(A);
     JointVector dq = J.transpose() * llt.solve(e);
-    // The pull is off in the last, near-Newton iterations: with damping it leaks into the task.
+    // The pull is off in the last, near-Newton iterations (its second-order effect on the task).
     if (o.posture_gain > 0 && e.squaredNorm() > o.posture_cutoff * o.posture_cutoff) {
+      // Projected with (almost) no damping, so that the pull stays out of the task space
+      // (the eigenvalues of J^T (J J^T + eps I)^-1 J stay in [0, 1] even when J is singular).
+      Matrix6d A0 = J * J.transpose();
+      A0.diagonal().array() += 1e-9;
       const JointVector v = o.posture_gain * (o.posture - q);
-      dq += v - J.transpose() * llt.solve(J * v);
+      dq += v - J.transpose() * Eigen::LLT<Matrix6d>(A0).solve(J * v);
     }
     const double largest = dq.cwiseAbs().maxCoeff();
     if (largest > o.max_step) dq *= o.max_step / largest;

@@ -84,8 +84,8 @@ TEST(InverseKinematics, FullPoseFromRandomConfigurations) {
     ASSERT_TRUE(Panda().WithinLimits(r.q));
     solved += r.status == IkStatus::kSolved;
   }
-  // Arbitrary poses, many near the joint limits: measured 193 of 200 with the defaults.
-  EXPECT_GE(solved, 190);
+  // Arbitrary poses, many near the joint limits: measured 200 of 200 with the defaults.
+  EXPECT_GE(solved, 198);
 }
 
 TEST(InverseKinematics, UnreachableIsAStatus) {
