@@ -68,9 +68,15 @@ Chain Chain::FromUrdfString(const std::string& xml, const std::string& base, con
     static std::mutex console_mutex;  // console_bridge's handler is global
     std::lock_guard<std::mutex> lock(console_mutex);
     CollectingHandler handler;
+    struct Restore {  // also when urdfdom throws
+      ~Restore() { console_bridge::restorePreviousOutputHandler(); }
+    } restore;
     console_bridge::useOutputHandler(&handler);
-    model = urdf::parseURDF(xml);
-    console_bridge::restorePreviousOutputHandler();
+    try {
+      model = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {
+      throw InputError(source_name + ": not a valid URDF: " + e.what());
+    }
     ThrowUnless(model != nullptr, source_name + ": not a valid URDF" +
                                       (handler.text().empty() ? "" : ": " + handler.text()));
   }

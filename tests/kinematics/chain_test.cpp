@@ -89,6 +89,19 @@ TEST(Chain, JointMissingFromLimitsTableIsNamed) {
               HasSubstr("'panda_joint6' has no acceleration and jerk limits"));
 }
 
+TEST(Chain, MalformedXmlIsAnInputError) {
+  EXPECT_THAT(
+      ErrorOf([] { Chain::FromUrdfString("<robot name='x'><link", "a", "b", {}, "my.urdf"); }),
+      HasSubstr("my.urdf: not a valid URDF"));
+  // The chain still parses afterwards (urdfdom's log handler was restored).
+  EXPECT_NO_THROW(Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf")));
+}
+
+TEST(Chain, MissingBaseLinkIsNamed) {
+  EXPECT_THAT(ErrorOf([] { Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"), "world"); }),
+              HasSubstr("base link 'world' is missing"));
+}
+
 TEST(Chain, UnreadableFileIsNamed) {
   EXPECT_THAT(ErrorOf([] { Chain::FromUrdfFile("/nonexistent/panda.urdf"); }),
               HasSubstr("/nonexistent/panda.urdf"));
