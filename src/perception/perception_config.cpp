@@ -93,11 +93,15 @@ ColourClass ParseColour(const YAML::Node& n, const std::string& path) {
 
 PerceptionConfig DefaultPerceptionConfig() {
   PerceptionConfig c;
-  // Thresholds measured on the palette (orange at 28 deg of hue from red, magenta at -35 deg,
-  // cyan at 33 deg from blue, light grey at 3 deg of chroma) and on the real photographs.
+  // Thresholds measured on the palette (hues on the opponent plane: red 0, orange 29,
+  // magenta -37, palette blue -152, cyan -169, black -157 at low chroma, light grey at 3 deg
+  // of chroma) and on the real photographs, whose white-balanced blue peaks at -138..-144
+  // while rendered blue peaks at -152..-158. Blue's reference hue sits between them (-147,
+  // accepting -160..-134), which leaves cyan 9 deg outside instead of inside a symmetric
+  // tolerance around the palette blue.
   c.colours = {
       {"red", {0.706, 0.0, 0.0}, 14.0, 8.0, 0.10, 0.5, 8.0},
-      {"blue", {0.0, 0.341, 0.651}, 16.0, 6.0, 0.10, 0.45, 12.0},
+      {"blue", {0.0, 0.296, 0.651}, 13.0, 6.0, 0.10, 0.45, 12.0},
   };
   c.family = FamilyPreset("lego");
   return c;
