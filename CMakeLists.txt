@@ -51,7 +51,7 @@ brickkit_module(kinematics DEPS brickkit_core ${urdfdom_LIBRARIES})
 target_include_directories(brickkit_kinematics PUBLIC ${urdfdom_INCLUDE_DIRS})
 brickkit_module(motion DEPS brickkit_kinematics)
 brickkit_module(perception DEPS brickkit_core)
-brickkit_module(sim DEPS brickkit_core mujoco::mujoco PkgConfig::OSMESA)
+brickkit_module(sim DEPS brickkit_motion mujoco::mujoco PkgConfig::OSMESA)
 brickkit_module(cli DEPS brickkit_sim brickkit_perception brickkit_motion)
 target_include_directories(brickkit_cli INTERFACE ${OpenCV_INCLUDE_DIRS})  # INTERFACE: valid while cli has no sources
 

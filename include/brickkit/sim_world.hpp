@@ -51,6 +51,7 @@ class SimWorld {
 
   const World& world() const { return world_; }
   const mjModel* model() const { return model_.get(); }
+  mjModel* mutable_model() { return model_.get(); }  // for run-time edits (force ranges)
   mjData* data() { return data_; }
   const mjData* data() const { return data_; }
   double time() const { return data_->time; }

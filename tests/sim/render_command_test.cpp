@@ -24,10 +24,10 @@ std::string ReadAll(const std::filesystem::path& p) {
 
 TEST(RenderCommand, WritesImageDepthTruthAndCamera) {
   const auto dir = TempDir("render_outputs");
-  const auto r = RunBrickkit("render --scene " + SourcePath("scenes/demo2_shapes.yaml") +
-                             " --seed 3 --out " + (dir / "a.png").string() + " --depth " +
-                             (dir / "d.png").string() + " --truth " + (dir / "t.json").string() +
-                             " --camera-out " + (dir / "cam.yaml").string());
+  const auto r =
+      RunBrickkit("render --scene " + SourcePath("scenes/demo2_shapes.yaml") + " --seed 3 --out " +
+                  (dir / "a.png").string() + " --depth " + (dir / "d.png").string() + " --truth " +
+                  (dir / "t.json").string() + " --camera-out " + (dir / "cam.yaml").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const cv::Mat image = cv::imread((dir / "a.png").string(), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(image.cols, 640);
@@ -88,20 +88,24 @@ void ExpectSceneError(const std::string& name, const std::string& find, const st
 
 TEST(RenderCommand, BadSceneFilesNameTheFileAndLine) {
   ExpectSceneError("syntax", "  fovy_deg: 42", "  fovy_deg: [42", 15, "syntax");
-  ExpectSceneError("unknown", "  fovy_deg: 42", "  fov_deg: 42", 14, "unknown field 'camera.fov_deg'");
+  ExpectSceneError("unknown", "  fovy_deg: 42", "  fov_deg: 42", 14,
+                   "unknown field 'camera.fov_deg'");
   ExpectSceneError("outside", "region: {x: [0.32, 0.62]", "region: {x: [0.32, 1.4]", 27,
                    "outside the table");
   ExpectSceneError("count", "count: [2, 4], sizes: [2x4]}\n    - {colour: blue",
                    "count: [2, 400], sizes: [2x4]}\n    - {colour: blue", 27, "impossible");
   ExpectSceneError("negative", "count: [2, 4], sizes: [2x4]}\n    - {colour: blue",
                    "count: [-2, 4], sizes: [2x4]}\n    - {colour: blue", 30, "whole numbers");
-  ExpectSceneError("colour", "colour: blue, count", "colour: teal, count", 31, "unknown colour 'teal'");
+  ExpectSceneError("colour", "colour: blue, count", "colour: teal, count", 31,
+                   "unknown colour 'teal'");
 }
 
 TEST(RenderCommand, BadArgumentsExitTwo) {
   const auto dir = TempDir("render_args");
   EXPECT_EQ(RunBrickkit("render --out " + (dir / "a.png").string()).exit_code, 2);
-  EXPECT_EQ(RunBrickkit("render --scene /nonexistent.yaml --out " + (dir / "a.png").string()).exit_code, 2);
+  EXPECT_EQ(
+      RunBrickkit("render --scene /nonexistent.yaml --out " + (dir / "a.png").string()).exit_code,
+      2);
   const auto r = RunBrickkit("render --scene " + SourcePath("scenes/demo1_simple.yaml") +
                              " --seed -4 --out " + (dir / "a.png").string());
   EXPECT_EQ(r.exit_code, 2);

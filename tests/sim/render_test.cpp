@@ -25,7 +25,6 @@ Rendered Render(SimWorld& sim) {
   return r;
 }
 
-
 bool LooksLike(const std::string& colour, const cv::Vec3b& bgr) {
   const int b = bgr[0], g = bgr[1], r = bgr[2];
   if (colour == "red") return r > g + 50 && r > b + 50;
@@ -96,7 +95,8 @@ TEST(Render, AForearmOverABrickHidesItInTheTruth) {
   SceneSpec spec = LoadSceneSpec(SourcePath("scenes/demo1_simple.yaml"));
   World w = GenerateWorld(spec, 4);
   const Eigen::Vector3d target = w.bricks[0].position;
-  w.forearm = Forearm{target + Eigen::Vector3d(0, 0.25, 0.2), target + Eigen::Vector3d(0, -0.02, 0.12), 0.04};
+  w.forearm = Forearm{target + Eigen::Vector3d(0, 0.25, 0.2),
+                      target + Eigen::Vector3d(0, -0.02, 0.12), 0.04};
   SimWorld sim(w);
   sim.Settle();
   const std::vector<BrickTruth> truth = BrickTruths(sim);
@@ -104,7 +104,7 @@ TEST(Render, AForearmOverABrickHidesItInTheTruth) {
   EXPECT_LT(truth[0].visible_fraction, 0.5);
   const Rendered r = Render(sim);
   EXPECT_FALSE(LooksLike(truth[0].colour, r.bgr.at<cv::Vec3b>(static_cast<int>(truth[0].v),
-                                                                static_cast<int>(truth[0].u))));
+                                                              static_cast<int>(truth[0].u))));
   // The others are still seen.
   for (size_t i = 1; i < truth.size(); ++i) EXPECT_TRUE(truth[i].visible) << "brick " << i;
 }
