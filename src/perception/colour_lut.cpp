@@ -75,6 +75,7 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
   const size_t hash = HashClasses(classes);
   if (!table_.empty() && gains_rgb == gains_ && hash == classes_hash_) return;
   table_.assign(size_t{1} << (3 * kBits), 0);
+  opponent_.assign(size_t{1} << (3 * kBits), 0);
   const double step = 256.0 / kLevels;
   const std::vector<double> ref_hues = RefHues(classes);
   for (int qb = 0; qb < kLevels; ++qb) {
@@ -85,8 +86,10 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
         const double r = std::min(1.0, (qr + 0.5) * step / 255.0 * gains_rgb[0]);
         const double g = std::min(1.0, (qg + 0.5) * step / 255.0 * gains_rgb[1]);
         const double b = std::min(1.0, (qb + 0.5) * step / 255.0 * gains_rgb[2]);
-        table_[(qb << (2 * kBits)) | (qg << kBits) | qr] =
-            static_cast<uint8_t>(Classify(classes, ref_hues, r, g, b));
+        const int index = (qb << (2 * kBits)) | (qg << kBits) | qr;
+        table_[index] = static_cast<uint8_t>(Classify(classes, ref_hues, r, g, b));
+        const double x = r - 0.5 * (g + b), y = (std::sqrt(3.0) / 2.0) * (g - b);
+        opponent_[index] = static_cast<uint8_t>(std::min(255.0, 255.0 * std::hypot(x, y) + 0.5));
       }
     }
   }

@@ -41,9 +41,14 @@ class ColourLut {
   }
   uint8_t operator()(uint8_t b, uint8_t g, uint8_t r) const { return table_[Index(b, g, r)]; }
   const uint8_t* data() const { return table_.data(); }
+  // Per quantised colour: the length of its (white-balanced) RGB vector's component across
+  // the grey axis, 255 = 1. It is linear in the mixing fraction when a pixel mixes a colour
+  // with white or grey, so the ratio to a brick's interior value is the pixel's coverage.
+  const uint8_t* opponent() const { return opponent_.data(); }
 
  private:
   std::vector<uint8_t> table_;
+  std::vector<uint8_t> opponent_;
   std::array<float, 3> gains_{-1, -1, -1};
   size_t classes_hash_ = 0;
 };

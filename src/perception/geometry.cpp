@@ -1,5 +1,7 @@
 #include "perception/geometry.hpp"
 
+#include "perception/colour_lut.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -49,6 +51,75 @@ double TopHeightFromDepth(const cv::Mat& depth, const CameraModel& camera, const
   const size_t q = z.size() * 3 / 4;
   std::nth_element(z.begin(), z.begin() + q, z.end());
   return z[q];
+}
+
+// The rectangle of a part from its coverage-weighted moments: interior pixels weigh 1, the
+// part's edge pixels and the unlabelled ring just outside it weigh their coverage (opponent
+// magnitude over the interior's median), so a blurred or anti-aliased edge is measured at its
+// true position. For a uniform rectangle the variance along a side of length s is s^2 / 12.
+// Orientation from the principal axis unless the part is nearly square (then fallback's).
+cv::RotatedRect SoftRect(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect& box,
+                         const uint8_t* opponent, const uint8_t* labels,
+                         const cv::RotatedRect& fallback) {
+  cv::Mat inner, outer;
+  const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  cv::erode(part, inner, k3);
+  cv::dilate(part, outer, k3);
+  int hist[256] = {};
+  int n_inner = 0;
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* in = inner.ptr<uint8_t>(y);
+    const uint8_t* p = bgr.ptr<uint8_t>(box.y + y) + 3 * box.x;
+    for (int x = 0; x < part.cols; ++x) {
+      if (in[x]) ++hist[opponent[ColourLut::Index(p[3 * x], p[3 * x + 1], p[3 * x + 2])]], ++n_inner;
+    }
+  }
+  if (n_inner < 8) return fallback;
+  int ref = 255;
+  for (int i = 0, acc = 0; i < 256; ++i) {
+    acc += hist[i];
+    if (2 * acc >= n_inner) {
+      ref = std::max(i, 8);
+      break;
+    }
+  }
+  double m0 = 0, mx = 0, my = 0, mxx = 0, mxy = 0, myy = 0;
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* in = inner.ptr<uint8_t>(y);
+    const uint8_t* on = part.ptr<uint8_t>(y);
+    const uint8_t* out = outer.ptr<uint8_t>(y);
+    const uint8_t* p = bgr.ptr<uint8_t>(box.y + y) + 3 * box.x;
+    for (int x = 0; x < part.cols; ++x) {
+      if (!out[x]) continue;
+      double w = 1;
+      if (!in[x]) {
+        const int idx = ColourLut::Index(p[3 * x], p[3 * x + 1], p[3 * x + 2]);
+        w = std::min(1.0, double(opponent[idx]) / ref);
+        // Outside the part only unclassified pixels, and only as partly covered ones: a
+        // neighbour of another colour or a touching brick of this one is not this brick.
+        if (!on[x] && (labels[idx] != 0 || w > 0.5)) continue;
+      }
+      m0 += w, mx += w * x, my += w * y;
+      mxx += w * x * x, mxy += w * x * y, myy += w * y * y;
+    }
+  }
+  if (m0 < 8) return fallback;
+  const double cx = mx / m0, cy = my / m0;
+  const double sxx = mxx / m0 - cx * cx + 1.0 / 12, syy = myy / m0 - cy * cy + 1.0 / 12;
+  const double sxy = mxy / m0 - cx * cy;
+  const double half_diff = 0.5 * (sxx - syy);
+  const double root = std::sqrt(half_diff * half_diff + sxy * sxy);
+  const double l1 = 0.5 * (sxx + syy) + root, l2 = 0.5 * (sxx + syy) - root;
+  double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  if (l2 <= 0 || l1 < 1.2 * 1.2 * l2) {  // nearly square: the principal axis is ill-defined
+    angle = fallback.angle * M_PI / 180.0;
+  }
+  const double ca = std::cos(angle), sa = std::sin(angle);
+  const double va = ca * ca * sxx + 2 * ca * sa * sxy + sa * sa * syy;
+  const double vb = sa * sa * sxx - 2 * ca * sa * sxy + ca * ca * syy;
+  return cv::RotatedRect(cv::Point2f(float(box.x + cx), float(box.y + cy)),
+                         cv::Size2f(float(std::sqrt(12 * va)), float(std::sqrt(12 * vb))),
+                         float(angle * 180.0 / M_PI));
 }
 
 }  // namespace
@@ -113,6 +184,9 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   rect.size.width += 1.0f, rect.size.height += 1.0f;
   const double rect_area = double(rect.size.width) * rect.size.height;
   const double fill = std::min(1.0, area / std::max(rect_area, 1.0));
+  if (fill >= cfg.min_fill) {
+    rect = SoftRect(part, ctx.bgr, box, ctx.opponent, ctx.labels, rect);
+  }
   const double long_px = std::max(rect.size.width, rect.size.height);
   const double short_px = std::min(rect.size.width, rect.size.height);
   auto reject = [&](const std::string& why) {

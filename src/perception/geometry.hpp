@@ -31,6 +31,8 @@ struct BlobContext {
   const PerceptionConfig* config;
   const PixelScale* scale;
   double min_area_px;
+  const uint8_t* opponent;  // ColourLut::opponent(), for the coverage of edge pixels
+  const uint8_t* labels;    // ColourLut::data(): class per quantised colour
   DetectionResult* result;
 };
 

@@ -76,19 +76,34 @@ TEST(PerceptionSynthetic, NearColoursAreNotRedOrBlue) {
   EXPECT_EQ(Count(r2, "blue"), 1);
 }
 
+// How much wider than nominal DrawRect paints each side: OpenCV's anti-aliased fill spreads
+// the edge ramp outwards (a 64 x 31 rectangle gets ~2120 px of coverage, not 1984), so the
+// drawn rectangle is (l + g) x (w + g) with g from its painted coverage.
+double PaintedGrowth(cv::Point2f centre, cv::Size2f size, float angle_deg) {
+  cv::Mat canvas = cv::Mat::zeros(480, 640, CV_8UC3);
+  DrawRect(canvas, centre, size, angle_deg, {255, 255, 255});
+  const double area = cv::sum(canvas)[0] / 255.0;
+  const double s = size.width + size.height;  // (l + g)(w + g) = area
+  return 0.5 * (-s + std::sqrt(s * s - 4 * (size.area() - area)));
+}
+
 TEST(PerceptionSynthetic, PixelPoseOfRotatedRectangle) {
   for (float angle : {0.0f, 17.0f, 45.0f, 100.0f, 163.0f}) {
     cv::Mat img = Table(2);
     const cv::Point2f centre(321.3f, 207.6f);
     DrawRect(img, centre, {64, 31}, angle, Bgr("blue"));
+    const double g = PaintedGrowth(centre, {64, 31}, angle);
+    ASSERT_GT(g, 0.5) << angle;  // the drawing really is larger than nominal
+    ASSERT_LT(g, 2.0) << angle;
     Perception perception;
     const DetectionResult r = perception.Detect(img);
     ASSERT_EQ(r.bricks.size(), 1u) << angle;
     const Brick& b = r.bricks[0];
     EXPECT_NEAR(b.u, centre.x, 0.5) << angle;
     EXPECT_NEAR(b.v, centre.y, 0.5) << angle;
-    EXPECT_NEAR(b.length_px, 64, 1.5) << angle;
-    EXPECT_NEAR(b.width_px, 31, 1.5) << angle;
+    // Sizes from coverage-weighted moments: within half a pixel of the painted rectangle.
+    EXPECT_NEAR(b.length_px, 64 + g, 0.5) << angle;
+    EXPECT_NEAR(b.width_px, 31 + g, 0.5) << angle;
     double d = std::abs(b.angle_deg - angle);
     d = std::min(d, 180 - d);
     EXPECT_LT(d, 1.0) << angle << " got " << b.angle_deg;
