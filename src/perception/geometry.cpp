@@ -168,7 +168,7 @@ int MatchFamily(const std::vector<FamilyMember>& family, double length, double w
 }
 
 void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,
-                 const cv::Rect& box, bool was_split,
+                 const cv::Rect& box, PartKind kind,
                  std::vector<std::vector<cv::Point>>& contours) {
   const PerceptionConfig& cfg = *ctx.config;
   cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE, box.tl());
@@ -184,7 +184,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   rect.size.width += 1.0f, rect.size.height += 1.0f;
   const double rect_area = double(rect.size.width) * rect.size.height;
   const double fill = std::min(1.0, area / std::max(rect_area, 1.0));
-  if (fill >= cfg.min_fill) {
+  if (fill >= cfg.min_fill && kind != PartKind::kConnected) {
     rect = SoftRect(part, ctx.bgr, box, ctx.opponent, ctx.labels, rect);
   }
   const double long_px = std::max(rect.size.width, rect.size.height);
@@ -195,9 +195,12 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   if (area < ctx.min_area_px) return reject("too small");
   if (long_px / short_px > cfg.max_aspect) return reject("too elongated for a brick");
   bool graspable = true;
-  std::string note = was_split ? "split" : "";
+  std::string note = kind == PartKind::kSplit ? "split" : "";
   char buf[64];
-  if (fill < cfg.min_fill) {
+  if (kind == PartKind::kConnected) {
+    graspable = false;
+    note = "connected shape (L/T), not graspable";
+  } else if (fill < cfg.min_fill) {
     // A connected shape (L, T) of bricks that could not be split, or not a brick at all.
     std::snprintf(buf, sizeof buf, "not rectangular (fill %.2f)", fill);
     if (fill < 0.45 || area < 2.5 * ctx.min_area_px) return reject(buf);

@@ -36,10 +36,14 @@ struct BlobContext {
   DetectionResult* result;
 };
 
+// How a part came out of its blob: the whole blob, one of several split bricks, or a whole
+// blob whose parts meet at right angles (an L or T of connected bricks: one object).
+enum class PartKind { kWhole, kSplit, kConnected };
+
 // Fits, measures and checks one part (CV_8U mask of box's size, in the image at box.tl());
 // appends a Brick or a Rejection to ctx.result.
 void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,
-                 const cv::Rect& box, bool was_split,
+                 const cv::Rect& box, PartKind kind,
                  std::vector<std::vector<cv::Point>>& contours);
 
 }  // namespace brickkit::perception

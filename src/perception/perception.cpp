@@ -74,6 +74,38 @@ void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, in
   }
 }
 
+// Whether two of the parts are elongated (aspect >= 1.5), of one size (sides within 15%) and
+// perpendicular within 12 deg: the bars of an L or T moulded or stuck together.
+bool HasPerpendicularParts(const std::vector<cv::Mat>& parts,
+                           std::vector<std::vector<cv::Point>>& contours) {
+  std::vector<double> angles, lengths, widths;
+  for (const cv::Mat& part : parts) {
+    cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    if (contours.empty()) continue;
+    size_t largest = 0;
+    for (size_t i = 1; i < contours.size(); ++i) {
+      if (cv::contourArea(contours[i]) > cv::contourArea(contours[largest])) largest = i;
+    }
+    const cv::RotatedRect r = cv::minAreaRect(contours[largest]);
+    const double l = std::max(r.size.width, r.size.height) + 1;
+    const double w = std::min(r.size.width, r.size.height) + 1;
+    if (l < 1.5 * w) continue;
+    angles.push_back(r.size.width >= r.size.height ? r.angle : r.angle + 90.0);
+    lengths.push_back(l), widths.push_back(w);
+  }
+  auto similar = [](double a, double b) { return std::abs(a - b) <= 0.15 * std::max(a, b); };
+  for (size_t i = 0; i < angles.size(); ++i) {
+    for (size_t j = i + 1; j < angles.size(); ++j) {
+      const double d = std::fmod(std::abs(angles[i] - angles[j]), 180.0);
+      if (std::abs(d - 90.0) < 12.0 && similar(lengths[i], lengths[j]) &&
+          similar(widths[i], widths[j])) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera,
@@ -164,9 +196,18 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
         // 5. Split touching bricks, then fit, measure and check each part.
         const std::vector<cv::Mat> parts =
             perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split);
+        // Bricks of a cluster share their yaw; parts meeting at right angles are one
+        // connected object (an L or T), reported whole and flagged not graspable.
+        if (parts.size() > 1 && HasPerpendicularParts(parts, ws.part_contours)) {
+          perception::AnalysePart(ctx, config_.colours[k].name, ws.blob, box,
+                                  perception::PartKind::kConnected, ws.part_contours);
+          continue;
+        }
         for (const cv::Mat& part : parts) {
-          perception::AnalysePart(ctx, config_.colours[k].name, part, box, parts.size() > 1,
-                                  ws.part_contours);
+          perception::AnalysePart(
+              ctx, config_.colours[k].name, part, box,
+              parts.size() > 1 ? perception::PartKind::kSplit : perception::PartKind::kWhole,
+              ws.part_contours);
         }
       }
     }

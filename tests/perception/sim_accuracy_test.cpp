@@ -24,6 +24,7 @@ namespace fs = std::filesystem;
 
 struct Tally {
   int truth = 0, matched = 0, detections = 0, false_positives = 0;
+  int connected_flagged = 0;  // L/T shapes reported whole and flagged not graspable
   std::vector<double> centre_err_m, yaw_err_rad;
   std::vector<std::string> misses;
 };
@@ -88,9 +89,23 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
       t.yaw_err_rad.push_back(std::min(e, M_PI - e));
     }
   }
+  // A connected L or T shape is one object that must be flagged not graspable: such a flagged
+  // detection on it is right and not counted; a graspable one on it is a false positive.
+  auto on_connected_shape = [&](const Brick& d) {
+    if (!truth.contains("distractors")) return false;
+    for (const auto& s : truth["distractors"]) {
+      if (s["colour"] != d.colour || (s["kind"] != "L" && s["kind"] != "T")) continue;
+      if (std::hypot(d.u - s["u"].get<double>(), d.v - s["v"].get<double>()) < 25) return true;
+    }
+    return false;
+  };
   for (size_t i = 0; i < result.bricks.size(); ++i) {
     const Brick& d = result.bricks[i];
     if (d.colour != "red" && d.colour != "blue") continue;
+    if (!det_explained[i] && !d.graspable && on_connected_shape(d)) {
+      ++t.connected_flagged;
+      continue;
+    }
     ++t.detections;
     if (!det_explained[i]) {
       ++t.false_positives;
@@ -139,9 +154,9 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
         t.detections ? double(t.detections - t.false_positives) / t.detections : 1.0;
     std::printf(
         "%s seeds %d..%d: truth %d matched %d detections %d false %d | recall %.4f "
-        "precision %.4f | centre p95 %.2f mm | yaw p95 %.2f deg (%zu elongated)\n",
+        "precision %.4f | L/T flagged %d | centre p95 %.2f mm | yaw p95 %.2f deg (%zu elongated)\n",
         scene.c_str(), seeds.front(), seeds.back(), t.truth, t.matched, t.detections,
-        t.false_positives, recall, precision, 1000 * Percentile(t.centre_err_m, 0.95),
+        t.false_positives, recall, precision, t.connected_flagged, 1000 * Percentile(t.centre_err_m, 0.95),
         180 / M_PI * Percentile(t.yaw_err_rad, 0.95), t.yaw_err_rad.size());
     for (size_t i = 0; i < std::min<size_t>(t.misses.size(), 12); ++i) {
       std::printf("  %s\n", t.misses[i].c_str());
