@@ -60,6 +60,8 @@ class SimWorld {
   int brick_body(int id) const { return brick_body_[id]; }
   int distractor_body(int id) const { return distractor_body_[id]; }
   bool dropped(int id) const;  // false only for a staged brick still waiting on the shelf
+  // Puts a brick at rest at `position` (centre, in B) with `yaw` (sim-only: faults, tests).
+  void MoveBrick(int id, const Eigen::Vector3d& position, double yaw);
 
   int camera_id() const { return camera_id_; }
   CameraModel camera() const;  // intrinsics and X_BC of the overhead camera (the true pose)

@@ -150,6 +150,18 @@ void SimWorld::ApplyDueDrops() {
 
 bool SimWorld::dropped(int id) const { return dropped_[id]; }
 
+void SimWorld::MoveBrick(int id, const Eigen::Vector3d& position, double yaw) {
+  mjtNum* q = data_->qpos + brick_qpos_[id];
+  q[0] = position.x();
+  q[1] = position.y();
+  q[2] = position.z();
+  q[3] = std::cos(0.5 * yaw);
+  q[4] = q[5] = 0;
+  q[6] = std::sin(0.5 * yaw);
+  for (int k = 0; k < 6; ++k) data_->qvel[brick_dof_[id] + k] = 0;
+  mj_forward(model_.get(), data_);
+}
+
 SimWorld::BrickState SimWorld::brick(int id) const {
   const int body = brick_body_[id];
   BrickState s;

@@ -1,0 +1,87 @@
+// Fault injection for tests and campaigns: wrappers around the sim backend's seams that make
+// one thing go wrong, physically where it can (a slipping brick really slides out of the
+// fingers), and record what they did so that a campaign can check it was detected.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "brickkit/arm.hpp"
+#include "brickkit/camera.hpp"
+#include "brickkit/gripper.hpp"
+#include "brickkit/scene.hpp"
+#include "brickkit/sim_backend.hpp"
+
+namespace brickkit {
+
+enum class FaultKind {
+  kSlip,        // the brick slides out of the fingers as the arm lifts (grasp reported true)
+  kDrop,        // the brick falls out of the fingers during the transfer
+  kBlackout,    // the camera gives black frames
+  kFreeze,      // the camera gives the same frame again
+  kNoise,       // a burst of heavy sensor noise
+  kAdd,         // a person drops an extra brick onto the table mid-order
+  kRemove,      // a person takes a brick off the table mid-order
+  kDisconnect,  // the arm's connection is lost during a move
+  kTimeout,     // the arm stops answering during a move
+  kLatency,     // every image arrives late
+};
+
+const char* ToString(FaultKind kind);
+
+struct FaultSpec {
+  FaultKind kind = FaultKind::kSlip;
+  int trigger = 1;       // on the n-th grasp (slip, drop), capture (camera, remove) or move
+  int count = 3;         // frames affected (blackout, freeze, noise)
+  double seconds = 0.3;  // delay (latency), time into the transfer (drop), time of an add
+};
+
+// "slip", "blackout:2" (trigger 2), "latency:0.5" (seconds); InputError names the bad text and
+// lists the kinds.
+FaultSpec ParseFault(const std::string& text);
+// Comma-separated list of ParseFault.
+std::vector<FaultSpec> ParseFaultList(const std::string& text);
+
+// What the injector did.
+struct FaultRecord {
+  bool injected = false;
+  double time_s = 0;  // sim time when it happened
+  std::string detail;
+};
+
+class FaultInjector {
+ public:
+  FaultInjector(SimCell& cell, FaultSpec fault);
+  ~FaultInjector();
+
+  Arm& arm();
+  Gripper& gripper();
+  Camera& camera();
+  const FaultSpec& fault() const { return fault_; }
+  const FaultRecord& record() const { return record_; }
+
+  // The part of a fault that must be in the world before it is built: an added brick is a
+  // scheduled drop (a person's), of one of `colours`, somewhere free in the placement region.
+  static void PrepareScene(const FaultSpec& fault, const std::vector<std::string>& colours,
+                           uint64_t seed, SceneSpec* scene);
+
+ private:
+  class FaultyArm;
+  class FaultyGripper;
+  class FaultyCamera;
+  void Inject(const std::string& detail);
+
+  SimCell& cell_;
+  FaultSpec fault_;
+  FaultRecord record_;
+  std::unique_ptr<FaultyArm> arm_;
+  std::unique_ptr<FaultyGripper> gripper_;
+  std::unique_ptr<FaultyCamera> camera_;
+  int grasps_ = 0, captures_ = 0, moves_ = 0;
+  bool drop_armed_ = false;
+  double drop_at_s_ = 0;
+  double normal_friction_ = 1;
+};
+
+}  // namespace brickkit
