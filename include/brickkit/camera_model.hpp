@@ -31,6 +31,11 @@ struct CameraModel {
   Eigen::Vector3d RayDirection_B(double u, double v) const;
 };
 
+// The optical frame of a camera at `eye` looking at `target`, with the image's up direction
+// (-y) as close to `image_up_B` as possible.
+Eigen::Isometry3d OpticalLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                                const Eigen::Vector3d& image_up_B);
+
 // The camera file that `render --camera-out` writes and `detect --camera` reads (YAML:
 // width, height, fx, fy, cx, cy, X_BC as 16 numbers row-major). Load throws InputError naming
 // the file and field; Save writes the whole file or nothing.

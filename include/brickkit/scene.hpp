@@ -52,8 +52,9 @@ struct LightSpec {
 };
 
 struct ShadowSpec {
-  bool pole = true;                // the camera's vertical support pole and boom
-  double forearm_probability = 0;  // a person's forearm reaching over the table
+  bool pole = true;                 // the camera's vertical support pole and boom
+  double forearm_probability = 0;   // a person's forearm reaching over the table
+  Range forearm_leave_s{1.0, 4.0};  // when it is pulled back out (sim time after settling)
 };
 
 struct BrickGroup {

@@ -84,6 +84,7 @@ class SimWorld {
   mjData* data_ = nullptr;
   std::vector<int> brick_body_, brick_qpos_, brick_dof_, distractor_body_;
   std::vector<bool> dropped_;
+  bool forearm_gone_ = false;
   std::array<int, 7> arm_qpos_{}, arm_actuator_{};
   int gripper_actuator_ = -1, finger_qpos_[2] = {-1, -1};
   int camera_id_ = -1;

@@ -53,6 +53,7 @@ struct PlacedLight {
 struct Forearm {  // a person's forearm over the table: a capsule from elbow to wrist
   Eigen::Vector3d elbow, wrist;
   double radius = 0.035;
+  double leave_time_s = 1e9;  // the person pulls the arm back out of the cell then
 };
 
 struct World {

@@ -47,6 +47,18 @@ std::optional<Eigen::Vector3d> CameraModel::BackProjectToPlane(double u, double 
   return o + t * d;
 }
 
+Eigen::Isometry3d OpticalLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                                const Eigen::Vector3d& image_up_B) {
+  const Eigen::Vector3d z = (target - eye).normalized();
+  Eigen::Vector3d up = image_up_B.normalized();
+  if (std::abs(up.dot(z)) > 0.99) up = z.unitOrthogonal();
+  const Eigen::Vector3d y = (-(up - up.dot(z) * z)).normalized();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() << y.cross(z), y, z;
+  X.translation() = eye;
+  return X;
+}
+
 namespace {
 
 double RequireNumber(const YAML::Node& root, const std::string& key, const std::string& path) {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "brickkit/camera_model.hpp"
 #include "brickkit/colour.hpp"
 #include "brickkit/world.hpp"
 
@@ -165,6 +166,11 @@ std::string WorldToMjcf(const World& w) {
     const Eigen::Vector3d p = w.X_BC.translation();
     x << "    <camera name=\"overhead\" pos=\"" << Vec(p) << "\" xyaxes=\"" << Vec(R.col(0)) << " "
       << Vec(-R.col(1)) << "\" fovy=\"" << Num(s.camera.fovy_deg) << "\"/>\n";
+    // A side view for videos of a run, from the front right of the robot.
+    const Eigen::Isometry3d X_BS =
+        OpticalLookAt({1.25, -0.95, 0.75}, {0.42, -0.12, 0.12}, Eigen::Vector3d::UnitZ());
+    x << "    <camera name=\"side\" pos=\"" << Vec(X_BS.translation()) << "\" xyaxes=\""
+      << Vec(X_BS.linear().col(0)) << " " << Vec(-X_BS.linear().col(1)) << "\" fovy=\"45\"/>\n";
     if (s.shadows.pole) {
       const Eigen::Vector3d nominal = s.camera.position;
       const Eigen::Vector3d foot(s.table.centre.x() + 0.5 * s.table.size.x() - 0.06,

@@ -131,11 +131,13 @@ void ReadLights(const YamlField& f, LightSpec& l) {
 
 void ReadShadows(const YamlField& f, ShadowSpec& s) {
   if (!f.defined()) return;
-  f.ExpectMap({"pole", "forearm_probability"});
+  f.ExpectMap({"pole", "forearm_probability", "forearm_leave_s"});
   s.pole = f.GetBool("pole", s.pole);
   s.forearm_probability = f.Get("forearm_probability", s.forearm_probability);
   if (s.forearm_probability < 0 || s.forearm_probability > 1)
     f["forearm_probability"].Fail("must be a probability in [0, 1]");
+  s.forearm_leave_s = f.GetRange("forearm_leave_s", s.forearm_leave_s);
+  if (s.forearm_leave_s[0] < 0) f["forearm_leave_s"].Fail("must be >= 0");
 }
 
 void ReadBricks(const YamlField& f, SceneSpec& s) {

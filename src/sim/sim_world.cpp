@@ -132,6 +132,13 @@ void SimWorld::Step(int n) {
 }
 
 void SimWorld::ApplyDueDrops() {
+  if (world_.forearm && !forearm_gone_ && data_->time >= world_.forearm->leave_time_s) {
+    // The person pulls the forearm back, out of the cell.
+    const int body = mj_name2id(model_.get(), mjOBJ_BODY, "forearm");
+    const int mocap = model_->body_mocapid[body];
+    data_->mocap_pos[3 * mocap + 1] += 2.0;
+    forearm_gone_ = true;
+  }
   for (size_t i = 0; i < world_.bricks.size(); ++i) {
     const PlacedBrick& b = world_.bricks[i];
     if (dropped_[i] || data_->time < b.drop_time_s) continue;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "brickkit/camera_model.hpp"
 #include "brickkit/colour.hpp"
 #include "brickkit/errors.hpp"
 #include "brickkit/rng.hpp"
@@ -94,19 +95,6 @@ bool CircleClearOfRect(const Eigen::Vector2d& c, double r, const Eigen::Vector2d
   return d.norm() > r;
 }
 
-Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  // Optical frame: z towards the target; image "up" (-y) towards +x of B where possible.
-  const Eigen::Vector3d z = (target - eye).normalized();
-  Eigen::Vector3d up = Eigen::Vector3d::UnitX();
-  if (std::abs(up.dot(z)) > 0.99) up = Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d y = (-(up - up.dot(z) * z)).normalized();
-  const Eigen::Vector3d x = y.cross(z);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() << x, y, z;
-  X.translation() = eye;
-  return X;
-}
-
 std::vector<Part> ShapeParts(const std::string& kind) {
   const BrickSize& b = BrickSizeByName("2x4");
   const Eigen::Vector3d half(0.5 * b.length, 0.5 * b.width, 0.5 * b.height);
@@ -166,7 +154,8 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
 
   // Camera, with its mounting jitter.
   const CameraSpec& cs = spec.camera;
-  Eigen::Isometry3d X_BC = LookAt(cs.position, cs.look_at);
+  // The robot at the bottom of the image: image up is +x of B.
+  Eigen::Isometry3d X_BC = OpticalLookAt(cs.position, cs.look_at, Eigen::Vector3d::UnitX());
   const double j = cs.jitter_position, ja = Deg(cs.jitter_angle_deg);
   X_BC.translation() += Eigen::Vector3d(rng_camera.Uniform(-j, j), rng_camera.Uniform(-j, j),
                                         rng_camera.Uniform(-j, j));
@@ -356,6 +345,8 @@ World GenerateWorld(const SceneSpec& spec, uint64_t seed) {
                rng_arm.Uniform(spec.region_y[0], spec.region_y[1]), rng_arm.Uniform(0.10, 0.22)};
     f.elbow = f.wrist + Eigen::Vector3d(rng_arm.Uniform(-0.08, 0.08), 0.26, 0.06);
     f.radius = rng_arm.Uniform(0.03, 0.04);
+    f.leave_time_s =
+        rng_arm.Uniform(spec.shadows.forearm_leave_s[0], spec.shadows.forearm_leave_s[1]);
     w.forearm = f;
   }
   return w;
