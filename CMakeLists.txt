@@ -77,6 +77,27 @@ if(BRICKKIT_WITH_FRANKA)
 endif()
 # --- end of the hardware backend block
 
+# --- Hardware backend (src/hw/): the libfranka-free core and the OpenCV camera build everywhere;
+# src/hw/franka/*.cpp (FrankaArm, FrankaGripper over libfranka) only with BRICKKIT_WITH_FRANKA,
+# which is ON when libfranka's CMake package is found. brickkit_hw then defines
+# BRICKKIT_HAVE_FRANKA=1 (read only by src/hw/franka_backend.cpp).
+find_package(Franka QUIET)
+option(BRICKKIT_WITH_FRANKA "Build the libfranka arm and gripper (needs libfranka)" ${Franka_FOUND})
+if(NOT TARGET opencv_videoio)
+  message(FATAL_ERROR "OpenCV's videoio module is needed by src/hw (OpenCvCamera)")
+endif()
+brickkit_module(hw DEPS brickkit_motion opencv_videoio)
+if(BRICKKIT_WITH_FRANKA)
+  if(NOT Franka_FOUND)
+    message(FATAL_ERROR "BRICKKIT_WITH_FRANKA=ON but libfranka was not found (set Franka_DIR)")
+  endif()
+  file(GLOB _franka_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/hw/franka/*.cpp")
+  target_sources(brickkit_hw PRIVATE ${_franka_srcs})
+  target_link_libraries(brickkit_hw PUBLIC Franka::Franka)
+  target_compile_definitions(brickkit_hw PRIVATE BRICKKIT_HAVE_FRANKA=1)
+endif()
+# --- end of the hardware backend block
+
 add_executable(brickkit src/main.cpp)
 target_link_libraries(brickkit PRIVATE brickkit_cli)
 
@@ -106,6 +127,7 @@ if(BRICKKIT_BUILD_TESTS)
   brickkit_tests(perception brickkit_perception brickkit_sim)
   brickkit_tests(motion brickkit_motion brickkit_sim)
   brickkit_tests(sim brickkit_sim brickkit_kinematics)
+  brickkit_tests(hw brickkit_hw)  # hardware backend: tests named Franka*/Hw*
   brickkit_tests(hw brickkit_hw)  # hardware backend: tests named Franka*/Hw*
   brickkit_tests(backend brickkit_backend)
   brickkit_tests(cli brickkit_cli)

@@ -1,0 +1,98 @@
+// The recovery policy alone and through HwArm with errors injected by the simulated robot.
+#include <gtest/gtest.h>
+
+#include "brickkit/recovery_policy.hpp"
+#include "hw/hw_fixture.hpp"
+
+namespace brickkit {
+namespace {
+
+using testing::FullSpeedMove;
+using testing::MakeSimArm;
+
+TEST(HwRecovery, PolicyRecoversOnceAfterANonCollisionError) {
+  std::vector<std::string> log;
+  RecoveryPolicy p(true, [&](const std::string& l) { log.push_back(l); });
+  p.BeginCommand();
+  EXPECT_EQ(p.OnError(RobotErrorKind::kReflex, "Execute", "x"), RecoveryAction::kRecoverAndRetry);
+  EXPECT_EQ(p.OnError(RobotErrorKind::kCommunication, "Execute", "y"), RecoveryAction::kFail);
+  p.BeginCommand();  // the next command may recover again
+  EXPECT_EQ(p.OnError(RobotErrorKind::kOther, "Execute", "z"), RecoveryAction::kRecoverAndRetry);
+  EXPECT_EQ(p.recoveries(), 2);
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_NE(log[1].find("already used once"), std::string::npos) << log[1];
+}
+
+TEST(HwRecovery, PolicyNeverRecoversACollision) {
+  std::vector<std::string> log;
+  RecoveryPolicy p(true, [&](const std::string& l) { log.push_back(l); });
+  p.BeginCommand();
+  EXPECT_EQ(p.OnError(RobotErrorKind::kCollision, "Execute", "joint_reflex"),
+            RecoveryAction::kFail);
+  EXPECT_EQ(p.recoveries(), 0);
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_NE(log[0].find("never recovered automatically"), std::string::npos) << log[0];
+  // Disabled in the configuration: nothing recovers.
+  RecoveryPolicy off(false, [&](const std::string& l) { log.push_back(l); });
+  off.BeginCommand();
+  EXPECT_EQ(off.OnError(RobotErrorKind::kReflex, "Execute", "x"), RecoveryAction::kFail);
+}
+
+TEST(HwRecovery, ErrorBeforeMotionIsRecoveredAndTheCommandRetried) {
+  const JointTrajectory traj = FullSpeedMove();
+  auto sim = MakeSimArm(traj.positions.front());
+  sim->robot->errors.push_back({0, RobotErrorKind::kReflex, 1});
+  const ExecutionResult r = sim->arm->Execute(traj);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(sim->robot->recoveries(), 1);
+  EXPECT_EQ(sim->robot->motions(), 2);
+  EXPECT_EQ(sim->robot->q_d(), traj.positions.back());
+  ASSERT_EQ(sim->log.size(), 1u);
+  EXPECT_NE(sim->log[0].find("running automatic error recovery"), std::string::npos);
+}
+
+TEST(HwRecovery, RepeatedErrorRecoversOnlyOncePerCommand) {
+  const JointTrajectory traj = FullSpeedMove();
+  auto sim = MakeSimArm(traj.positions.front());
+  sim->robot->errors.push_back({0, RobotErrorKind::kOther, 5});
+  EXPECT_THROW(sim->arm->Execute(traj), BackendError);
+  EXPECT_EQ(sim->robot->recoveries(), 1);
+  EXPECT_EQ(sim->robot->motions(), 2);
+  // A new command gets its one recovery again.
+  EXPECT_THROW(sim->arm->Execute(traj), BackendError);
+  EXPECT_EQ(sim->robot->recoveries(), 2);
+}
+
+TEST(HwRecovery, CollisionIsNeverRecoveredAutomatically) {
+  const JointTrajectory traj = FullSpeedMove();
+  auto sim = MakeSimArm(traj.positions.front());
+  sim->robot->errors.push_back({300, RobotErrorKind::kCollision, 1});
+  try {
+    sim->arm->Execute(traj);
+    FAIL() << "expected a BackendError";
+  } catch (const BackendError& e) {
+    EXPECT_NE(std::string(e.what()).find("collision"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(sim->robot->recoveries(), 0);
+  // The robot stays in reflex mode: the next command fails too.
+  EXPECT_THROW(sim->arm->Execute(traj), BackendError);
+  EXPECT_EQ(sim->robot->recoveries(), 0);
+}
+
+TEST(HwRecovery, ErrorMidTrajectoryRecoversButAsksForARePlan) {
+  const JointTrajectory traj = FullSpeedMove();
+  auto sim = MakeSimArm(traj.positions.front());
+  sim->robot->errors.push_back({300, RobotErrorKind::kReflex, 1});
+  try {
+    sim->arm->Execute(traj);
+    FAIL() << "expected a BackendError";
+  } catch (const BackendError& e) {
+    EXPECT_NE(std::string(e.what()).find("re-plan from the current joints"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(sim->robot->recoveries(), 1);
+  EXPECT_EQ(sim->robot->motions(), 1);
+}
+
+}  // namespace
+}  // namespace brickkit
