@@ -111,7 +111,8 @@ cv::RotatedRect SoftRect(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect
   const double root = std::sqrt(half_diff * half_diff + sxy * sxy);
   const double l1 = 0.5 * (sxx + syy) + root, l2 = 0.5 * (sxx + syy) - root;
   double angle = 0.5 * std::atan2(2 * sxy, sxx - syy);
-  if (l2 <= 0 || l1 < 1.2 * 1.2 * l2) {  // nearly square: the principal axis is ill-defined
+  // Nearly square (aspect below 1.4): the principal axis is ill-defined, take the fallback's.
+  if (l2 <= 0 || l1 < 1.4 * 1.4 * l2) {
     angle = fallback.angle * M_PI / 180.0;
   }
   const double ca = std::cos(angle), sa = std::sin(angle);
@@ -120,6 +121,54 @@ cv::RotatedRect SoftRect(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect
   return cv::RotatedRect(cv::Point2f(float(box.x + cx), float(box.y + cy)),
                          cv::Size2f(float(std::sqrt(12 * va)), float(std::sqrt(12 * vb))),
                          float(angle * 180.0 / M_PI));
+}
+
+constexpr double kClusterGap = 0.0004;  // bricks of a cluster touch with this gap, m
+
+struct RowPiece {
+  std::string name;
+  double along = 0;          // the piece's side along the row, m
+  bool across_axis = false;  // the row runs across the rectangle's long axis
+};
+
+// The row of 2 or 3 family members whose sides add up (with gaps) to one side of a length x
+// width rectangle while their other side matches the other, if it fits clearly better than
+// any single member (single_err: that member's relative error).
+std::vector<RowPiece> DecomposeRow(const std::vector<FamilyMember>& family, double length,
+                                   double width, double single_err) {
+  std::vector<RowPiece> best;
+  double best_err = 1e9;
+  for (int across = 0; across < 2; ++across) {
+    const double span = across ? width : length, other = across ? length : width;
+    std::vector<RowPiece> options;
+    for (const FamilyMember& f : family) {
+      if (std::abs(f.width - other) < 0.1 * other + 0.001) options.push_back({f.name, f.length, bool(across)});
+      if (f.length != f.width && std::abs(f.length - other) < 0.1 * other + 0.001)
+        options.push_back({f.name, f.width, bool(across)});
+    }
+    const size_t n = options.size();
+    auto consider = [&](std::vector<RowPiece> row) {
+      double sum = kClusterGap * (row.size() - 1);
+      for (const RowPiece& p : row) sum += p.along;
+      // Bricks of a cluster share their yaw: a row mixing pieces laid along and across
+      // (squares are either) is less likely than one of parallel pieces of the same total.
+      int along = 0, crosswise = 0;
+      for (const RowPiece& p : row) {
+        if (std::abs(p.along - other) < 0.002) continue;
+        (p.along > other ? along : crosswise) += 1;
+      }
+      const double e = std::abs(sum - span) / span + (along && crosswise ? 0.03 : 0.0);
+      if (e < best_err) best_err = e, best = std::move(row);
+    };
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t j = 0; j < n; ++j) {
+        consider({options[i], options[j]});
+        for (size_t k = 0; k < n; ++k) consider({options[i], options[j], options[k]});
+      }
+    }
+  }
+  if (best_err > 0.05 || best_err > 0.33 * single_err) return {};
+  return best;
 }
 
 }  // namespace
@@ -269,6 +318,40 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     if (auto uv = cam.Project(centre)) brick.u = uv->x(), brick.v = uv->y();
     double err = 0;
     const int m = MatchFamily(cfg.family, length, width, cfg.size_tolerance, &err);
+    // Bricks of a cluster touch in a line with no visible seam: a rectangle whose sides are
+    // a sum of family sides (plus the gaps) is that row of bricks.
+    if (graspable && kind != PartKind::kConnected && fill >= 0.85 && (m < 0 || err > 0.15)) {
+      const std::vector<RowPiece> row = DecomposeRow(cfg.family, length, width, m >= 0 ? err : 1);
+      if (!row.empty()) {
+        const Eigen::Vector2d a = axis_B.head<2>().normalized(), b(-a.y(), a.x());
+        double total = 0;
+        for (const RowPiece& p : row) total += p.along + (p.across_axis ? 0 : 0);
+        const bool across = row.front().across_axis;
+        const double span = across ? width : length;
+        const Eigen::Vector2d dir = across ? b : a;
+        const double gaps = kClusterGap * (row.size() - 1);
+        const double scale = span / (total + gaps);
+        double pos = -0.5 * span;
+        for (const RowPiece& p : row) {
+          Brick piece = brick;
+          const double d = p.along * scale;
+          Eigen::Vector3d c = centre;
+          c.head<2>() += dir * (pos + 0.5 * d);
+          pos += d + kClusterGap * scale;
+          const double other = across ? length : width;
+          piece.centre_B = c;
+          piece.length = std::max(d, other), piece.width = std::min(d, other);
+          const bool turned = (d > other) == across;  // long side across the row's axis
+          piece.yaw = std::fmod(yaw + (turned ? M_PI / 2 : 0.0), M_PI);
+          piece.size = p.name;
+          piece.note = "split by size";
+          if (auto uv = cam.Project(c)) piece.u = uv->x(), piece.v = uv->y();
+          piece.score = std::clamp(fill, 0.0, 1.0) * 0.8;
+          ctx.result->bricks.push_back(piece);
+        }
+        return;
+      }
+    }
     if (m >= 0) {
       brick.size = cfg.family[m].name;
       size_factor = 1.0 - 0.5 * err / cfg.size_tolerance;
