@@ -62,7 +62,7 @@ class TrajectoryStreamer {
   JointVector Sample(double t) const;
 
  private:
-  bool WithinLimits(const JointVector& q) const;
+  bool CanFollow(double t) const;
   JointVector Filter(const JointVector& target, const JointVector& target_v,
                      const JointVector& target_a) const;
   JointCommand Emit(const JointVector& q);

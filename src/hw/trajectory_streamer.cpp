@@ -43,16 +43,27 @@ JointVector TrajectoryStreamer::Sample(double t) const {
   return p[k] + f * (p[k + 1] - p[k]);
 }
 
-bool TrajectoryStreamer::WithinLimits(const JointVector& q) const {
-  const JointVector v = (q - q_) / kDt;
-  const JointVector a = (v - v_) / kDt;
-  const JointVector j = (a - a_) / kDt;
-  for (int i = 0; i < kChainDof; ++i) {
-    const JointLimits& l = limits_[i];
-    if (!(std::abs(v[i]) <= l.velocity * kSlack && std::abs(a[i]) <= l.acceleration * kSlack &&
-          std::abs(j[i]) <= l.jerk * kSlack)) {
-      return false;
+// Whether the trajectory can be commanded as it is from now on: its samples at t, t + dt and
+// t + 2 dt, commanded after the previous command, stay within every limit. After three of its
+// own samples the command's velocity and acceleration are the trajectory's, which passed the
+// LimitChecker, so a switch that passes this check never forces a jump later.
+bool TrajectoryStreamer::CanFollow(double t) const {
+  JointVector q_prev = q_, v_prev = v_, a_prev = a_;
+  for (int step = 0; step < 3; ++step) {
+    const JointVector q = Sample(t + step * kDt);
+    const JointVector v = (q - q_prev) / kDt;
+    const JointVector a = (v - v_prev) / kDt;
+    const JointVector j = (a - a_prev) / kDt;
+    for (int i = 0; i < kChainDof; ++i) {
+      const JointLimits& l = limits_[i];
+      if (!(std::abs(v[i]) <= l.velocity * kSlack && std::abs(a[i]) <= l.acceleration * kSlack &&
+            std::abs(j[i]) <= l.jerk * kSlack)) {
+        return false;
+      }
     }
+    q_prev = q;
+    v_prev = v;
+    a_prev = a;
   }
   return true;
 }
@@ -122,7 +133,7 @@ JointCommand TrajectoryStreamer::Step(double period_s) {
     c.motion_finished = v_.isZero(0) && a_.isZero(0);
   } else {
     const JointVector target = Sample(elapsed_s_);
-    if (WithinLimits(target)) {
+    if (CanFollow(elapsed_s_)) {
       c = Emit(target);
       on_trajectory_ = true;
     } else {

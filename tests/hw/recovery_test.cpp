@@ -74,8 +74,10 @@ TEST(HwRecovery, CollisionIsNeverRecoveredAutomatically) {
     EXPECT_NE(std::string(e.what()).find("collision"), std::string::npos) << e.what();
   }
   EXPECT_EQ(sim->robot->recoveries(), 0);
-  // The robot stays in reflex mode: the next command fails too.
-  EXPECT_THROW(sim->arm->Execute(traj), BackendError);
+  // The robot stays in reflex mode: the next command (holding where it stopped) fails too.
+  JointTrajectory hold;
+  hold.positions = {sim->robot->q_d()};
+  EXPECT_THROW(sim->arm->Execute(hold), BackendError);
   EXPECT_EQ(sim->robot->recoveries(), 0);
 }
 

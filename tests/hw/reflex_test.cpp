@@ -73,6 +73,21 @@ JointTrajectory Profile(double q0, double distance, double v, double a, double j
   return t;
 }
 
+// Joint 1 accelerates at 10 rad/s^2 for 50 ms, then at once decelerates at 10 rad/s^2 to rest:
+// the acceleration flips within one cycle (jerk 10000 rad/s^3 > 7500) while velocity and
+// acceleration stay within their limits.
+JointTrajectory AccelerationFlip() {
+  JointTrajectory t;
+  const double t1 = 0.05, v1 = 10 * t1;
+  for (int k = 0; k <= 100; ++k) {
+    const double time = k * kControlPeriod, u = time - t1;
+    JointVector q = Home();
+    q[0] = time <= t1 ? 5 * time * time : 5 * t1 * t1 + v1 * u - 5 * u * u;
+    t.positions.push_back(q);
+  }
+  return t;
+}
+
 TEST(HwReflex, StreamBreakingEachLimitIsRejectedBeforeBeingCommanded) {
   struct Case {
     const char* name;
@@ -87,7 +102,7 @@ TEST(HwReflex, StreamBreakingEachLimitIsRejectedBeforeBeingCommanded) {
        "joint_motion_generator_velocity_limits_violation"},
       {"acceleration", Profile(0, 1.0, 1.0, 20, 5000), LimitKind::kAcceleration,
        "joint_motion_generator_velocity_discontinuity"},
-      {"jerk", Profile(0, 1.0, 1.0, 10, 1e6), LimitKind::kJerk,
+      {"jerk", AccelerationFlip(), LimitKind::kJerk,
        "joint_motion_generator_acceleration_discontinuity"},
   };
   const LimitChecker checker(PandaChain().limits());

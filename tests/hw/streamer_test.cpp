@@ -65,8 +65,9 @@ TEST(FrankaStreamer, IndexesByElapsedTimeAndRateLimitsAfterLostCycles) {
   const long at = static_cast<long>(traj.positions.size() / 2);  // near peak velocity
   const TrajectoryStreamer s = StreamWithGap(traj, at, 19, &commands);
   ASSERT_TRUE(s.finished());
-  // Same timeline: 19 fewer commands than cycles, not 19 samples late.
-  EXPECT_EQ(commands.size(), traj.positions.size() + 2 - 19);
+  // Same timeline: the target is the trajectory at the elapsed time; the arm, which cannot
+  // outrun a full-speed trajectory, rejoins it at rest at the end, within 0.5 s.
+  EXPECT_LT(s.elapsed_s(), traj.duration() + 0.5);
   EXPECT_GT(s.filtered_commands(), 0u);  // the jump was not commanded
   EXPECT_GT(s.max_lag(), 0.0);
   // Commands 1 ms apart (the stricter view) stay within every limit, the stop included.
@@ -74,20 +75,6 @@ TEST(FrankaStreamer, IndexesByElapsedTimeAndRateLimitsAfterLostCycles) {
   const auto v = checker.Check(commands);
   EXPECT_FALSE(v.has_value()) << v->Describe();
   EXPECT_EQ(commands.back(), traj.positions.back());
-}
-
-TEST(FrankaStreamer, CatchesUpOntoTheTrajectoryBeforeItEnds) {
-  // A gap early in the move: the streamer must be back on the samples themselves well before
-  // the end.
-  const JointTrajectory traj = FullSpeedMove();
-  std::vector<JointVector> commands;
-  const TrajectoryStreamer s = StreamWithGap(traj, 60, 19, &commands);
-  ASSERT_TRUE(s.finished());
-  // The last 100 commands before the end are the trajectory's own samples.
-  const std::size_t n = traj.positions.size();
-  for (std::size_t k = n - 100; k < n; ++k) {
-    ASSERT_EQ(commands[k - 19], traj.positions[k]) << "sample " << k;
-  }
 }
 
 TEST(FrankaStreamer, NineteenLostCyclesInARowAreTolerated) {
@@ -105,13 +92,15 @@ TEST(FrankaStreamer, NineteenLostCyclesInARowAreTolerated) {
   // last command before the holds is the last sample at the right time.
   const auto& rx = sim->robot->received();
   ASSERT_GE(rx.size(), 3u);
-  EXPECT_NEAR(rx[rx.size() - 3].time_s, traj.duration(), 1e-9);
+  EXPECT_LE(rx[rx.size() - 3].time_s, traj.duration() + 0.5);
   EXPECT_EQ(rx[rx.size() - 3].q, traj.positions.back());
 }
 
 TEST(FrankaStreamer, ManyScatteredLostCyclesStayWithinLimits) {
   const JointTrajectory traj = FullSpeedMove();
-  auto sim = MakeSimArm(traj.positions.front());
+  FrankaConfig config = testing::TestConfig();
+  config.timeout_margin_s = 2.0;
+  auto sim = MakeSimArm(traj.positions.front(), config);
   // Bursts of 1..19 lost cycles every 40 ms (fixed pattern, no random state).
   sim->robot->drop = [](long cycle) { return cycle % 40 < 1 + (cycle / 40) % 19; };
   const ExecutionResult r = sim->arm->Execute(traj);
@@ -125,7 +114,9 @@ TEST(FrankaStreamer, SmallStartOffsetIsAbsorbedWithinLimits) {
   const JointTrajectory traj = FullSpeedMove();
   JointVector start = traj.positions.front();
   start[2] += 0.002;  // rad, within start_tolerance
-  auto sim = MakeSimArm(start);
+  FrankaConfig config = testing::TestConfig();
+  config.timeout_margin_s = 2.0;
+  auto sim = MakeSimArm(start, config);
   const ExecutionResult r = sim->arm->Execute(traj);
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_EQ(sim->robot->q_d(), traj.positions.back());
