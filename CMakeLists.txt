@@ -53,29 +53,9 @@ brickkit_module(motion DEPS brickkit_kinematics)
 brickkit_module(perception DEPS brickkit_core)
 brickkit_module(sim DEPS brickkit_motion mujoco::mujoco PkgConfig::OSMESA)
 brickkit_module(backend DEPS brickkit_sim)
-brickkit_module(cli DEPS brickkit_backend brickkit_perception brickkit_motion)
+brickkit_module(control DEPS brickkit_backend brickkit_perception)
+brickkit_module(cli DEPS brickkit_control brickkit_hw brickkit_backend brickkit_perception brickkit_motion)
 target_include_directories(brickkit_cli INTERFACE ${OpenCV_INCLUDE_DIRS})  # INTERFACE: valid while cli has no sources
-
-# --- Hardware backend (src/hw/): the libfranka-free core and the OpenCV camera build everywhere;
-# src/hw/franka/*.cpp (FrankaArm, FrankaGripper over libfranka) only with BRICKKIT_WITH_FRANKA,
-# which is ON when libfranka's CMake package is found. brickkit_hw then defines
-# BRICKKIT_HAVE_FRANKA=1 (read only by src/hw/franka_backend.cpp).
-find_package(Franka QUIET)
-option(BRICKKIT_WITH_FRANKA "Build the libfranka arm and gripper (needs libfranka)" ${Franka_FOUND})
-if(NOT TARGET opencv_videoio)
-  message(FATAL_ERROR "OpenCV's videoio module is needed by src/hw (OpenCvCamera)")
-endif()
-brickkit_module(hw DEPS brickkit_motion opencv_videoio)
-if(BRICKKIT_WITH_FRANKA)
-  if(NOT Franka_FOUND)
-    message(FATAL_ERROR "BRICKKIT_WITH_FRANKA=ON but libfranka was not found (set Franka_DIR)")
-  endif()
-  file(GLOB _franka_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/hw/franka/*.cpp")
-  target_sources(brickkit_hw PRIVATE ${_franka_srcs})
-  target_link_libraries(brickkit_hw PUBLIC Franka::Franka)
-  target_compile_definitions(brickkit_hw PRIVATE BRICKKIT_HAVE_FRANKA=1)
-endif()
-# --- end of the hardware backend block
 
 # --- Hardware backend (src/hw/): the libfranka-free core and the OpenCV camera build everywhere;
 # src/hw/franka/*.cpp (FrankaArm, FrankaGripper over libfranka) only with BRICKKIT_WITH_FRANKA,
@@ -128,8 +108,8 @@ if(BRICKKIT_BUILD_TESTS)
   brickkit_tests(motion brickkit_motion brickkit_sim)
   brickkit_tests(sim brickkit_sim brickkit_kinematics)
   brickkit_tests(hw brickkit_hw)  # hardware backend: tests named Franka*/Hw*
-  brickkit_tests(hw brickkit_hw)  # hardware backend: tests named Franka*/Hw*
   brickkit_tests(backend brickkit_backend)
+  brickkit_tests(control brickkit_control)
   brickkit_tests(cli brickkit_cli)
 endif()
 

@@ -15,6 +15,7 @@ struct Subcommand {
 };
 
 constexpr Subcommand kSubcommands[] = {
+    {"run", brickkit::cli::RunMain, "build a kit: pick the ordered bricks into the bin"},
     {"render", brickkit::cli::RenderMain, "render a seeded scene: image, depth, truth, camera"},
     {"detect", brickkit::cli::DetectMain, "find bricks in an image: JSON on stdout"},
 };

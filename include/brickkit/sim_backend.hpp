@@ -3,6 +3,7 @@
 // renders only at capture.
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include "brickkit/arm.hpp"
@@ -48,6 +49,9 @@ class SimCell {
   // The id of the brick touched by both finger pads, or -1.
   int HeldBrick() const;
 
+  // Called after every physics step (video recording).
+  void set_step_observer(std::function<void()> observer) { observer_ = std::move(observer); }
+
   // Frames captured so far (seeds the image noise of each frame).
   uint64_t frames_captured() const { return frames_; }
 
@@ -67,6 +71,7 @@ class SimCell {
   std::array<int, 2> pad_geoms_{-1, -1};
   int tcp_site_ = -1;
   uint64_t frames_ = 0;
+  std::function<void()> observer_;
 };
 
 }  // namespace brickkit

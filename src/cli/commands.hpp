@@ -6,6 +6,7 @@
 namespace brickkit::cli {
 
 int RenderMain(int argc, char** argv);
+int RunMain(int argc, char** argv);
 int DetectMain(int argc, char** argv);
 
 }  // namespace brickkit::cli

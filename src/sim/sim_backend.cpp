@@ -260,6 +260,7 @@ void SimCell::StepTowards(const JointVector& q, const JointVector& dq, const Joi
   world_.SetArmTarget(ctrl);
   hold_q_ = q;
   world_.Step(1);
+  if (observer_) observer_();
 }
 
 void SimCell::Wait(double seconds) {

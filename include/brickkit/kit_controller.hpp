@@ -1,0 +1,55 @@
+// KitController: the behaviour of brickkit. It turns an order into a verified kit through the
+// seams only (Arm, Gripper, Camera); it never reads the simulator's truth.
+//
+// One pick: perceive -> choose a brick (the course project's left-most rule, red before blue,
+// or nearest first) -> plan the pick motion -> approach over the 20 cm plane -> descend and
+// grasp (verified by the grasp result and the finger width) -> lift -> transfer (a dropped
+// brick stops the arm) -> release into the bin -> re-image the bin and count what is in it.
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+#include <string>
+
+#include "brickkit/backend.hpp"
+#include "brickkit/cell_config.hpp"
+#include "brickkit/kinematics.hpp"
+#include "brickkit/order.hpp"
+#include "brickkit/perception.hpp"
+#include "brickkit/report.hpp"
+
+namespace brickkit {
+
+struct KitRunOptions {
+  bool cobot = false;                // TCP at most cell.cobot_tcp_speed
+  std::string frames_dir;            // annotated detection images, if set
+  std::ostream* progress = nullptr;  // one line per pick
+};
+
+class KitController {
+ public:
+  // `wait` lets time pass on the backend (the simulator steps; hardware sleeps).
+  KitController(Backend backend, const Chain& chain, CellConfig cell, Perception perception,
+                std::function<void(double)> wait);
+  // Runs the order to its end: fulfilled, or not (the report says why). Throws BackendError
+  // when the backend fails.
+  Report Run(const Order& order, const KitRunOptions& options);
+
+ private:
+  struct Target;
+  DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
+  bool HazardIn(const Frame& frame) const;
+  Order CountBin(const DetectionResult& detections) const;
+  ExecutionResult Move(const JointTrajectory& t, const ExecutionMonitor& monitor, Report* report);
+
+  Backend backend_;
+  const Chain& chain_;
+  CellConfig cell_;
+  Perception perception_;
+  std::function<void(double)> wait_;
+  Frame last_frame_;
+  int frame_index_ = 0;
+  bool cobot_ = false;
+};
+
+}  // namespace brickkit

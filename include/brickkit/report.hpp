@@ -1,0 +1,40 @@
+// The run report of DESIGN.md: what was asked, what the bin holds, how each pick went.
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "brickkit/order.hpp"
+
+namespace brickkit {
+
+struct PickRecord {
+  std::string colour;
+  int attempts = 0;
+  std::string outcome;  // "placed", "missed", "dropped", "slipped", "gave_up"
+  // perceive and plan: computing time (wall, s); the motion phases: backend clock (s).
+  std::map<std::string, double> phases_s;
+  double cycle_s() const;
+};
+
+struct Report {
+  Order order;
+  bool fulfilled = false;
+  Order delivered;                 // what the bin holds, as the controller saw it
+  std::optional<Order> bin_truth;  // what the bin holds, from the simulator (sim only)
+  std::vector<PickRecord> picks;
+  double sim_time_s = 0, wall_time_s = 0, mean_cycle_s = 0;
+  int limit_violations = 0;
+  int protective_stops = 0;
+  std::vector<std::string> errors;
+  Order shortfall;  // bricks still missing when the run ended
+  std::string stop_reason;
+  nlohmann::json meta;  // scene, seed, backend, speed, strategy
+};
+
+nlohmann::json ToJson(const Report& report);
+
+}  // namespace brickkit

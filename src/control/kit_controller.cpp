@@ -1,0 +1,444 @@
+#include "brickkit/kit_controller.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+#include "brickkit/brick_family.hpp"
+#include "brickkit/errors.hpp"
+#include "brickkit/limit_checker.hpp"
+#include "brickkit/panda.hpp"
+#include "brickkit/pick_motion.hpp"
+#include "core/atomic_file.hpp"
+#include "perception/output.hpp"
+
+namespace brickkit {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maximum)
+
+// Colours in the order they are picked: red, then blue, then the rest by name.
+int ColourRank(const std::string& c) { return c == "red" ? 0 : c == "blue" ? 1 : 2; }
+
+// Positions in B of the chain's joints and tip at q (for masking the arm out of the images).
+std::vector<Eigen::Vector3d> ArmPoints(const Chain& chain, const JointVector& q) {
+  std::vector<Eigen::Vector3d> points = {Eigen::Vector3d::Zero()};
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < kChainDof; ++i) {
+    X = X * chain.joint_origin(i) * Eigen::AngleAxisd(q[i], chain.joint_axis(i));
+    points.push_back(X.translation());
+  }
+  points.push_back((X * chain.tip_offset()).translation());
+  return points;
+}
+
+double DistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  return (a + t * ab - p).norm();
+}
+
+// Where in the bin the k-th brick is released: a 2 x 3 grid of slots, so that bricks do not
+// pile up where perception could not count them.
+Eigen::Vector2d BinSlot(const CellConfig& c, int k) {
+  const double sx = 0.45 * c.bin_inner_half.x(), sy = 0.55 * c.bin_inner_half.y();
+  const int i = k % 6;
+  return c.bin_centre + Eigen::Vector2d((i % 2 == 0 ? -sx : sx), (i / 2 - 1) * sy);
+}
+
+}  // namespace
+
+struct KitController::Target {
+  Brick brick;
+  double width = 0;  // expected finger opening at the grasp, m
+};
+
+KitController::KitController(Backend backend, const Chain& chain, CellConfig cell,
+                             Perception perception, std::function<void(double)> wait)
+    : backend_(backend),
+      chain_(chain),
+      cell_(std::move(cell)),
+      perception_(std::move(perception)),
+      wait_(std::move(wait)) {}
+
+DetectionResult KitController::Perceive(const KitRunOptions& options, const std::string& tag) {
+  last_frame_ = backend_.camera->Capture();
+  DetectionResult result = perception_.Detect(last_frame_);
+  if (!options.frames_dir.empty()) {
+    cv::Mat drawn = last_frame_.bgr.clone();
+    perception::Annotate(drawn, result);
+    char name[64];
+    std::snprintf(name, sizeof(name), "/frame_%04d_%s.png", frame_index_, tag.c_str());
+    PendingFile out(options.frames_dir + name);
+    if (cv::imwrite(out.temp_path(), drawn)) out.Commit();
+  }
+  ++frame_index_;
+  return result;
+}
+
+bool KitController::HazardIn(const Frame& f) const {
+  if (f.depth.empty()) return false;  // a camera without depth cannot see people: no check
+  const CameraModel& c = f.camera;
+  const std::vector<Eigen::Vector3d> arm = ArmPoints(chain_, backend_.arm->state().q);
+  constexpr int kStep = 4;  // every 4th pixel in each direction
+  double area = 0;
+  for (int v = 0; v < f.depth.rows; v += kStep) {
+    const float* row = f.depth.ptr<float>(v);
+    for (int u = 0; u < f.depth.cols; u += kStep) {
+      const double d = row[u];
+      if (!(d > 0.05)) continue;
+      const Eigen::Vector3d p_C((u - c.cx) / c.fx * d, (v - c.cy) / c.fy * d, d);
+      const Eigen::Vector3d p = c.X_BC * p_C;
+      if (p.z() < cell_.hazard_height || p.z() > 1.0) continue;
+      if ((p.head<2>().array() < cell_.fence_min.array()).any() ||
+          (p.head<2>().array() > cell_.fence_max.array()).any())
+        continue;
+      bool own_arm = false;
+      for (size_t i = 0; i + 1 < arm.size() && !own_arm; ++i)
+        own_arm = DistanceToSegment(p, arm[i], arm[i + 1]) < 0.13;
+      if (own_arm) continue;
+      area += std::pow(kStep * d / c.fx, 2);
+    }
+  }
+  return area > cell_.hazard_min_area;
+}
+
+Order KitController::CountBin(const DetectionResult& detections) const {
+  Order bin;
+  for (const Brick& b : detections.bricks) {
+    if (!b.has_pose) continue;
+    const Eigen::Vector2d d = (b.centre_B.head<2>() - cell_.bin_centre).cwiseAbs();
+    if (d.x() < cell_.bin_inner_half.x() + 0.005 && d.y() < cell_.bin_inner_half.y() + 0.005)
+      ++bin[b.colour];
+  }
+  return bin;
+}
+
+ExecutionResult KitController::Move(const JointTrajectory& t, const ExecutionMonitor& monitor,
+                                    Report* report) {
+  // The limits are checked again here, whatever the planner promised.
+  if (const auto v = LimitChecker(chain_.limits()).Check(t.positions)) {
+    ++report->limit_violations;
+    report->errors.push_back("planned move breaks a limit, not executed: " + v->Describe());
+    ExecutionResult r;
+    r.status = ExecutionResult::Status::kRejected;
+    return r;
+  }
+  const double speed_limit = cobot_ ? cell_.cobot_tcp_speed : cell_.max_tcp_speed;
+  Eigen::Vector3d previous = ForwardKinematics(chain_, t.positions.front()).translation();
+  for (size_t i = 10; i < t.positions.size(); i += 10) {
+    const Eigen::Vector3d p = ForwardKinematics(chain_, t.positions[i]).translation();
+    const double speed = (p - previous).norm() / (10 * t.dt);
+    previous = p;
+    if (speed > speed_limit * 1.02) {
+      ++report->limit_violations;
+      report->errors.push_back("planned move exceeds the TCP speed limit (" +
+                               std::to_string(speed) + " m/s), not executed");
+      ExecutionResult r;
+      r.status = ExecutionResult::Status::kRejected;
+      return r;
+    }
+  }
+  ExecutionResult r = backend_.arm->Execute(t, monitor);
+  if (r.status == ExecutionResult::Status::kRejected) {
+    ++report->limit_violations;
+    report->errors.push_back("the arm rejected a move: " + r.message);
+  }
+  return r;
+}
+
+Report KitController::Run(const Order& order, const KitRunOptions& options) {
+  const auto wall0 = Clock::now();
+  cobot_ = options.cobot;
+  Report report;
+  report.order = order;
+  const double t0 = backend_.arm->state().time_s;
+  auto now = [&] { return backend_.arm->state().time_s; };
+
+  PickMotionOptions motion;
+  motion.hover_z = cell_.clearance_z;
+  motion.bin_release_z = std::max(0.12, cell_.bin_floor_z + 0.10);
+  motion.motion.cobot = options.cobot;
+
+  // The bin is seen only when the arm is not above it: a release is verified by the next image
+  // taken with the arm elsewhere (over the next brick, or at home at the end).
+  Order in_bin;                           // verified by an image of the bin
+  Order pending;                          // released since the last verification
+  std::vector<Eigen::Vector2d> given_up;  // places where a brick could not be picked
+  double idle_since = now();
+  int attempts_here = 0;
+  Eigen::Vector2d last_target(1e9, 1e9);
+  int placed = 0;
+  bool home_needed = false;
+
+  auto remaining = [&] {
+    Order r;
+    for (const auto& [c, n] : order)
+      if (n > in_bin[c] + pending[c]) r[c] = n - in_bin[c] - pending[c];
+    return r;
+  };
+  // Counts the bin. `final`: trust the count whatever it says (the arm is out of the way);
+  // otherwise a lower count than expected (the arm may hide part of the bin) leaves the
+  // releases pending until a later look.
+  auto verify_bin = [&](bool final) {
+    if (pending.empty() && !final) return;
+    const Order counted = CountBin(Perceive(options, final ? "bin_final" : "bin"));
+    bool all_seen = true;
+    for (const auto& [c, n] : pending)
+      all_seen = all_seen && counted.count(c) && counted.at(c) >= in_bin[c] + n;
+    if (!all_seen && !final) return;
+    if (!all_seen)
+      for (const auto& [c, n] : pending)
+        if (n > 0 && (!counted.count(c) || counted.at(c) < in_bin[c] + n))
+          report.errors.push_back("released " + c + " bricks not all in the bin: it shows " +
+                                  std::to_string(counted.count(c) ? counted.at(c) : 0) +
+                                  ", expected " + std::to_string(in_bin[c] + n));
+    in_bin = counted;
+    pending.clear();
+    for (const auto& [c, n] : counted) {
+      const int asked = order.count(c) ? order.at(c) : 0;
+      if (n > asked)
+        report.errors.push_back("the bin holds " + std::to_string(n) + " " + c + " (ordered " +
+                                std::to_string(asked) + ")");
+    }
+  };
+
+  for (;;) {
+    if (remaining().empty()) {
+      // All released: home, where the bin is in full view, and count it.
+      if (home_needed) {
+        const JointVector home(panda::kHomeQ.data());
+        MotionOptions mo;
+        mo.cobot = options.cobot;
+        Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
+        home_needed = false;
+      }
+      verify_bin(true);
+      if (remaining().empty()) break;
+      continue;  // a brick missed the bin: pick another
+    }
+    PickRecord pick;
+    auto phase_start = Clock::now();
+    const DetectionResult seen = Perceive(options, "perceive");
+    pick.phases_s["perceive"] = Since(phase_start);
+
+    // A person in the cell: a protective stop until the way is clear.
+    if (HazardIn(last_frame_)) {
+      ++report.protective_stops;
+      const double stop_start = now();
+      bool clear = false;
+      while (now() - stop_start < cell_.wait_s) {
+        wait_(0.25);
+        if (!HazardIn(backend_.camera->Capture())) {
+          clear = true;
+          break;
+        }
+      }
+      if (!clear) {
+        report.stop_reason = "an unknown object (a person?) stayed in the work area";
+        break;
+      }
+      continue;
+    }
+
+    // Candidates: graspable bricks of a colour still needed, inside the fence, not in the bin.
+    const Order need = remaining();
+    std::vector<Target> candidates;
+    for (const Brick& b : seen.bricks) {
+      if (!b.has_pose || !b.graspable || b.score < cell_.min_score) continue;
+      if (!need.count(b.colour)) continue;
+      const Eigen::Vector2d xy = b.centre_B.head<2>();
+      if ((xy.array() < cell_.fence_min.array()).any() ||
+          (xy.array() > cell_.fence_max.array()).any())
+        continue;
+      bool blocked = false;
+      for (const Eigen::Vector2d& g : given_up) blocked = blocked || (g - xy).norm() < 0.01;
+      if (blocked) continue;
+      Target t{b, b.width};
+      try {
+        if (!b.size.empty()) t.width = BrickSizeByName(b.size).width;
+      } catch (const InputError&) {
+      }
+      candidates.push_back(t);
+    }
+    if (candidates.empty()) {
+      if (now() - idle_since >= cell_.wait_s) {
+        report.stop_reason = "not enough bricks on the table: waited " +
+                             std::to_string(cell_.wait_s) + " s for more";
+        break;
+      }
+      wait_(0.5);  // a person may add bricks
+      continue;
+    }
+    const int best_rank = ColourRank(std::min_element(candidates.begin(), candidates.end(),
+                                                      [](const Target& a, const Target& b) {
+                                                        return ColourRank(a.brick.colour) <
+                                                               ColourRank(b.brick.colour);
+                                                      })
+                                         ->brick.colour);
+    const Eigen::Vector3d tcp = ForwardKinematics(chain_, backend_.arm->state().q).translation();
+    const Target* target = nullptr;
+    for (const Target& t : candidates) {
+      if (ColourRank(t.brick.colour) != best_rank) continue;
+      if (target == nullptr) {
+        target = &t;
+        continue;
+      }
+      const bool better = cell_.strategy == "nearest"
+                              ? (t.brick.centre_B - tcp).head<2>().norm() <
+                                    (target->brick.centre_B - tcp).head<2>().norm()
+                              : t.brick.u < target->brick.u;  // left-most in the camera image
+      if (better) target = &t;
+    }
+    const Brick& b = target->brick;
+    const Eigen::Vector2d xy = b.centre_B.head<2>();
+    if ((xy - last_target).norm() < 0.01) {
+      ++attempts_here;
+    } else {
+      attempts_here = 1;
+      last_target = xy;
+    }
+    pick.colour = b.colour;
+    pick.attempts = attempts_here;
+
+    // Plan: TCP 1 mm above the top face, fingers across the brick.
+    phase_start = Clock::now();
+    motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
+    const Eigen::Vector3d grasp(b.centre_B.x(), b.centre_B.y(), b.centre_B.z() + 0.001);
+    const PickPlan plan = PlanPicks(chain_, backend_.arm->state().q, {{grasp, b.yaw}}, motion);
+    pick.phases_s["plan"] = Since(phase_start);
+    if (!plan.ok()) {
+      report.errors.push_back("cannot plan a pick of the " + b.colour + " brick at (" +
+                              std::to_string(xy.x()) + ", " + std::to_string(xy.y()) +
+                              "): " + plan.failure);
+      given_up.push_back(xy);
+      pick.outcome = "unreachable";
+      report.picks.push_back(pick);
+      continue;
+    }
+    auto segment = [&](const char* phase) -> const JointTrajectory& {
+      for (const TrajectorySegment& s : plan.segments)
+        if (s.phase == phase) return s.trajectory;
+      throw BackendError(std::string("pick plan has no ") + phase + " move");
+    };
+    home_needed = true;
+
+    // Approach, open to the brick's width plus room for the fingers, descend, grasp.
+    double ts = now();
+    if (!Move(segment("approach"), nullptr, &report).ok()) break;
+    verify_bin(false);  // the arm is away from the bin now
+    const double opening = std::min(0.08, target->width + 0.024);
+    if (std::abs(backend_.gripper->state().width - opening) > 0.002)
+      backend_.gripper->Move(opening, kOpenSpeed);
+    pick.phases_s["approach"] = now() - ts;
+    ts = now();
+    if (!Move(segment("descend"), nullptr, &report).ok()) break;
+    const bool grasped =
+        backend_.gripper->Grasp(target->width, cell_.grasp_speed, cell_.grasp_force,
+                                cell_.epsilon_inner, cell_.epsilon_outer);
+    const double width = backend_.gripper->state().width;
+    const bool width_ok =
+        std::abs(width - target->width) <= std::max(cell_.epsilon_inner, cell_.epsilon_outer);
+    pick.phases_s["grasp"] = now() - ts;
+    ts = now();
+    if (!grasped || !width_ok) {
+      // A miss: open, go back up and look again.
+      backend_.gripper->Move(0.08, kOpenSpeed);
+      Move(segment("lift"), nullptr, &report);
+      pick.phases_s["lift"] = now() - ts;
+      pick.outcome = "missed";
+      if (attempts_here >= cell_.max_attempts) {
+        given_up.push_back(xy);
+        pick.outcome = "gave_up";
+        report.errors.push_back("gave up on the " + b.colour + " brick at (" +
+                                std::to_string(xy.x()) + ", " + std::to_string(xy.y()) +
+                                ") after " + std::to_string(attempts_here) + " attempts");
+      }
+      report.picks.push_back(pick);
+      continue;
+    }
+    if (!Move(segment("lift"), nullptr, &report).ok()) break;
+    pick.phases_s["lift"] = now() - ts;
+    if (!backend_.gripper->state().is_grasped) {
+      backend_.gripper->Move(0.08, kOpenSpeed);
+      pick.outcome = "slipped";
+      report.picks.push_back(pick);
+      continue;
+    }
+    // Transfer, watching the fingers: a drop stops the arm.
+    ts = now();
+    bool dropped = false;
+    const ExecutionResult tr = Move(
+        segment("transfer"),
+        [&](const ArmState&) {
+          dropped = !backend_.gripper->state().is_grasped;
+          return !dropped;
+        },
+        &report);
+    pick.phases_s["transfer"] = now() - ts;
+    if (tr.status == ExecutionResult::Status::kRejected) break;
+    ts = now();
+    // Open just enough to let go: the next brick of the same size needs no other opening.
+    backend_.gripper->Move(std::min(0.08, target->width + 0.024), kOpenSpeed);
+    if (dropped) {
+      pick.outcome = "dropped";
+      pick.phases_s["release"] = now() - ts;
+      report.picks.push_back(pick);
+      continue;
+    }
+    pick.phases_s["release"] = now() - ts;
+    ++placed;
+    ++pending[b.colour];
+    pick.outcome = "placed";
+    idle_since = now();
+    report.picks.push_back(pick);
+    if (options.progress != nullptr) {
+      std::ostringstream line;
+      line << std::fixed << std::setprecision(2) << "pick " << report.picks.size() << ": "
+           << pick.colour << " attempt " << pick.attempts << " " << pick.outcome;
+      for (const auto& [phase, t] : pick.phases_s) line << " " << phase << " " << t;
+      line << " s | to go: " << Describe(remaining());
+      *options.progress << line.str() << "\n" << std::flush;
+    }
+  }
+
+  if (home_needed) {  // stopped early: still go home
+    const JointVector home(panda::kHomeQ.data());
+    MotionOptions mo;
+    mo.cobot = options.cobot;
+    Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
+    verify_bin(true);
+  }
+  backend_.gripper->Move(0.08, kOpenSpeed);
+
+  report.delivered = in_bin;
+  report.shortfall = remaining();
+  report.fulfilled = report.shortfall.empty();
+  for (const auto& [c, n] : in_bin)
+    if (n > (order.count(c) ? order.at(c) : 0)) report.fulfilled = false;
+  if (report.fulfilled && report.stop_reason.empty()) report.stop_reason = "order fulfilled";
+  if (!report.fulfilled && report.stop_reason.empty()) report.stop_reason = "stopped";
+  report.sim_time_s = now() - t0;
+  report.wall_time_s = Since(wall0);
+  double cycles = 0;
+  int n = 0;
+  for (const PickRecord& p : report.picks)
+    if (p.outcome == "placed") cycles += p.cycle_s(), ++n;
+  report.mean_cycle_s = n ? cycles / n : 0;
+  return report;
+}
+
+}  // namespace brickkit
