@@ -40,6 +40,7 @@ class KitController {
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   Order CountBin(const DetectionResult& detections) const;
+  JointVector Home() const;
   ExecutionResult Move(const JointTrajectory& t, const ExecutionMonitor& monitor, Report* report);
 
   Backend backend_;

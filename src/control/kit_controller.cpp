@@ -160,6 +160,12 @@ ExecutionResult KitController::Move(const JointTrajectory& t, const ExecutionMon
   return r;
 }
 
+JointVector KitController::Home() const {
+  if (cell_.home_q.size() == static_cast<size_t>(kChainDof))
+    return JointVector(cell_.home_q.data());
+  return JointVector(panda::kHomeQ.data());
+}
+
 Report KitController::Run(const Order& order, const KitRunOptions& options) {
   const auto wall0 = Clock::now();
   cobot_ = options.cobot;
@@ -200,6 +206,15 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     for (const auto& [c, n] : pending)
       all_seen = all_seen && counted.count(c) && counted.at(c) >= in_bin[c] + n;
     if (!all_seen && !final) return;
+    if (!final) {
+      // The arm may hide part of the bin: a partly seen brick can look like two. Mid-run, a
+      // count only confirms what was released; the count at home is the one that decides.
+      Order confirmed = in_bin;
+      for (const auto& [c, n] : pending) confirmed[c] += n;
+      in_bin = confirmed;
+      pending.clear();
+      return;
+    }
     if (!all_seen)
       for (const auto& [c, n] : pending)
         if (n > 0 && (!counted.count(c) || counted.at(c) < in_bin[c] + n))
@@ -220,7 +235,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (remaining().empty()) {
       // All released: home, where the bin is in full view, and count it.
       if (home_needed) {
-        const JointVector home(panda::kHomeQ.data());
+        const JointVector home = Home();
         MotionOptions mo;
         mo.cobot = options.cobot;
         Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
@@ -416,7 +431,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   }
 
   if (home_needed) {  // stopped early: still go home
-    const JointVector home(panda::kHomeQ.data());
+    const JointVector home = Home();
     MotionOptions mo;
     mo.cobot = options.cobot;
     Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
