@@ -7,7 +7,7 @@ table: {centre: [0.45, 0.0], size: [1.1, 1.3], thickness: 0.04, colour: white}
 robot:
   model: models/panda/panda.xml
   q: [0.0, -1.7, 0.0, -3.0, 0.0, 1.4, 0.785]   # folded back, out of the camera's view
-bin: {centre: [0.45, -0.36], size: [0.16, 0.16, 0.06], wall: 0.006, colour: light_grey}
+bin: {centre: [0.45, -0.37], size: [0.20, 0.22, 0.06], wall: 0.006, colour: light_grey}
 camera:
   position: [0.45, 0.0, 0.95]
   look_at: [0.45, 0.0, 0.0]

@@ -117,14 +117,14 @@ bool KitController::HazardIn(const Frame& f) const {
 }
 
 Order KitController::CountBin(const DetectionResult& detections) const {
-  Order bin;
+  Order found;
   for (const Brick& b : detections.bricks) {
     if (!b.has_pose) continue;
     const Eigen::Vector2d d = (b.centre_B.head<2>() - cell_.bin_centre).cwiseAbs();
     if (d.x() < cell_.bin_inner_half.x() + 0.005 && d.y() < cell_.bin_inner_half.y() + 0.005)
-      ++bin[b.colour];
+      ++found[b.colour];
   }
-  return bin;
+  return found;
 }
 
 ExecutionResult KitController::Move(const JointTrajectory& t, const ExecutionMonitor& monitor,
@@ -241,9 +241,19 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
         Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
         home_needed = false;
       }
+      const int released = placed;
       verify_bin(true);
       if (remaining().empty()) break;
-      continue;  // a brick missed the bin: pick another
+      int seen_in_bin = 0;
+      for (const auto& [c, n] : in_bin) seen_in_bin += n;
+      if (seen_in_bin < released) {
+        // Either a brick bounced out or the bin's count is wrong; adding more could over-fill
+        // the kit, so stop and say so.
+        report.stop_reason = "the bin shows " + std::to_string(seen_in_bin) + " bricks after " +
+                             std::to_string(released) + " were released";
+        break;
+      }
+      continue;
     }
     PickRecord pick;
     auto phase_start = Clock::now();

@@ -18,7 +18,10 @@ namespace {
 // no IK solution.
 bool MoveTo(const Chain& chain, const std::string& phase, const Eigen::Vector3d& p, double yaw,
             const PickMotionOptions& o, JointVector* q, PickPlan* plan) {
-  const IkResult r = SolveTopDownIk(chain, p, yaw, *q, o.ik);
+  // Warm start from where the arm is, unless it is far from the working posture (a folded rest
+  // posture): a solution near that would be a poor start for the straight moves that follow.
+  const bool far = (*q - o.ik.posture).cwiseAbs().maxCoeff() > 1.0;
+  const IkResult r = SolveTopDownIk(chain, p, yaw, far ? o.ik.posture : *q, o.ik);
   if (r.status != IkStatus::kSolved) {
     plan->failure = phase + ": no IK solution for the TCP at (" + std::to_string(p.x()) + ", " +
                     std::to_string(p.y()) + ", " + std::to_string(p.z()) + ")";

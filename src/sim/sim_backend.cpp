@@ -34,7 +34,9 @@ class SimArm : public Arm {
       result.message = "trajectory is not sampled at 1 kHz";
       return result;
     }
-    const double start_error = (p.front() - cell_.MeasuredQ()).cwiseAbs().maxCoeff();
+    // Like the real robot, a stream must start where the arm is commanded to be (or is).
+    const double start_error = std::min((p.front() - cell_.MeasuredQ()).cwiseAbs().maxCoeff(),
+                                        (p.front() - cell_.hold_q_).cwiseAbs().maxCoeff());
     if (start_error > 0.01) {
       result.status = ExecutionResult::Status::kRejected;
       result.message =
