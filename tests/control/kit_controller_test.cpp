@@ -1,0 +1,107 @@
+// The kitting controller end to end in the MuJoCo cell: the course project's demonstrations
+// end with the bin holding exactly the order by the simulator's truth, a shortfall ends within
+// the wait time, and faults are detected.
+#include <gtest/gtest.h>
+
+#include "brickkit/faults.hpp"
+#include "brickkit/kit_controller.hpp"
+#include "brickkit/limit_checker.hpp"
+#include "brickkit/sim_backend.hpp"
+#include "test_util.hpp"
+
+namespace brickkit {
+namespace {
+
+using testing::SourcePath;
+
+struct KitRun {
+  Report report;
+  Order bin_truth;
+  bool fault_injected = false;
+};
+
+KitRun Kit(const std::string& scene, uint64_t seed, const Order& order,
+           const std::string& fault = "", bool cobot = false) {
+  const SceneSpec spec = LoadSceneSpec(SourcePath("scenes/" + scene + ".yaml"));
+  CellConfig cell = LoadCellConfig(SourcePath("config/cell.yaml"));
+  ApplyLayout(spec, &cell);
+  cell.wait_s = 3;
+  const Chain chain = Chain::FromUrdfFile(SourcePath("models/panda/panda.urdf"));
+  SceneSpec world = spec;
+  std::optional<FaultSpec> f;
+  if (!fault.empty()) {
+    f = ParseFault(fault);
+    FaultInjector::PrepareScene(*f, {"red"}, seed, &world);
+  }
+  SimCell sim(GenerateWorld(world, seed), chain);
+  Backend b{&sim.arm(), &sim.gripper(), &sim.camera(), nullptr, {}};
+  std::unique_ptr<FaultInjector> injector;
+  if (f) {
+    injector = std::make_unique<FaultInjector>(sim, *f);
+    b = {&injector->arm(), &injector->gripper(), &injector->camera(), nullptr, {}};
+  }
+  KitController controller(b, chain, cell, Perception(), [&](double s) { sim.Wait(s); });
+  KitRunOptions options;
+  options.cobot = cobot;
+  KitRun r;
+  r.report = controller.Run(order, options);
+  r.bin_truth = sim.truth().BinContents();
+  r.fault_injected = injector && injector->record().injected;
+  return r;
+}
+
+TEST(Kitting, Demo1SimpleFulfilsTheOrder) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Kit("demo1_simple", 21, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_EQ(r.report.delivered, order);
+  EXPECT_EQ(r.report.limit_violations, 0);
+  EXPECT_GE(r.report.picks.size(), 4u);
+  EXPECT_EQ(r.report.picks.front().colour, "red");  // red before blue
+}
+
+TEST(Kitting, Demo4CobotWaitsForThePersonsBricks) {
+  // The table starts with at most two of each colour; the rest are dropped by a person.
+  const Order order = {{"red", 3}, {"blue", 3}};
+  const KitRun r = Kit("demo4_cobot", 22, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_EQ(r.report.limit_violations, 0);
+}
+
+TEST(Kitting, AShortfallEndsWithinTheWaitAndSaysSo) {
+  const Order order = {{"red", 6}};  // demo1 has at most 4 red
+  const KitRun r = Kit("demo1_simple", 23, order);
+  EXPECT_FALSE(r.report.fulfilled);
+  EXPECT_GT(r.report.shortfall.at("red"), 0);
+  EXPECT_NE(r.report.stop_reason.find("not enough bricks"), std::string::npos);
+  EXPECT_EQ(r.bin_truth.at("red"), 6 - r.report.shortfall.at("red"));
+}
+
+TEST(Kitting, CobotModeKeepsTheTcpSlow) {
+  const Order order = {{"red", 1}};
+  const KitRun full = Kit("demo1_simple", 24, order);
+  const KitRun slow = Kit("demo1_simple", 24, order, "", true);
+  EXPECT_TRUE(slow.report.fulfilled);
+  EXPECT_EQ(slow.report.limit_violations, 0);
+  EXPECT_GT(slow.report.mean_cycle_s, 1.5 * full.report.mean_cycle_s);
+}
+
+TEST(Kitting, SlipAndDropAreDetectedAndRecovered) {
+  for (const char* fault : {"slip", "drop"}) {
+    const Order order = {{"red", 2}};
+    const KitRun r = Kit("demo1_simple", 25, order, fault);
+    SCOPED_TRACE(fault);
+    EXPECT_TRUE(r.fault_injected);
+    EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+    EXPECT_EQ(r.bin_truth, order);
+    bool seen = false;
+    for (const PickRecord& p : r.report.picks)
+      seen = seen || p.outcome == "slipped" || p.outcome == "dropped" || p.outcome == "missed";
+    EXPECT_TRUE(seen) << "the controller noticed the lost brick";
+  }
+}
+
+}  // namespace
+}  // namespace brickkit
