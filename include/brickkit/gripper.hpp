@@ -4,7 +4,7 @@
 namespace brickkit {
 
 struct GripperState {
-  double width = 0;        // current opening, m
+  double width = 0;         // current opening, m
   double max_width = 0.08;  // m
   bool is_grasped = false;  // true after a successful grasp while the object is still held
   double time_s = 0;

@@ -13,8 +13,8 @@ namespace brickkit {
 class TruthSource {
  public:
   virtual ~TruthSource() = default;
-  virtual std::vector<BrickTruth> Bricks() = 0;             // on the table or in the bin
-  virtual std::map<std::string, int> BinContents() = 0;     // colour -> count in the bin
+  virtual std::vector<BrickTruth> Bricks() = 0;          // on the table or in the bin
+  virtual std::map<std::string, int> BinContents() = 0;  // colour -> count in the bin
 };
 
 }  // namespace brickkit
