@@ -14,8 +14,8 @@
 #include "brickkit/franka_backend.hpp"
 #include "brickkit/kit_controller.hpp"
 #include "brickkit/paths.hpp"
-#include "brickkit/rng.hpp"
 #include "brickkit/sim_backend.hpp"
+#include "brickkit/trial.hpp"
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "cli/video_recorder.hpp"
@@ -133,60 +133,31 @@ int RunMain(int argc, char** argv) {
       return report.fulfilled ? 0 : 1;
     }
 
-    // The simulated cell, with at most one fault (drawn from the list by the seed).
-    SceneSpec world_spec = scene_spec;
-    std::optional<FaultSpec> fault;
-    if (!faults.empty()) {
-      Rng pick(seed ^ 0xfa017ULL);
-      fault = faults[pick.UniformInt(0, static_cast<int>(faults.size()) - 1)];
-      std::vector<std::string> ordered;
-      for (const auto& [c, n] : order) ordered.push_back(c);
-      FaultInjector::PrepareScene(*fault, ordered, seed, &world_spec);
-    }
-    SimCell cell_sim(GenerateWorld(world_spec, seed), chain);
-    std::unique_ptr<FaultInjector> injector;
-    Backend b{&cell_sim.arm(), &cell_sim.gripper(), &cell_sim.camera(), &cell_sim.truth(), {}};
-    if (fault) {
-      injector = std::make_unique<FaultInjector>(cell_sim, *fault);
-      b.arm = &injector->arm();
-      b.gripper = &injector->gripper();
-      b.camera = &injector->camera();
-    }
+    // The simulated cell, with at most one fault (drawn from the list by the seed): the trial
+    // that `brickkit campaign` runs too.
+    TrialSpec trial;
+    trial.scene = scene_spec;
+    trial.cell = cell;
+    trial.perception = perception_config;
+    trial.chain = &chain;
+    trial.order = order;
+    trial.seed = seed;
+    trial.faults = faults;
+    trial.cobot = speed == "cobot";
+    trial.frames_dir = frames_dir;
+    trial.progress = &std::cerr;
     std::unique_ptr<VideoRecorder> video;
-    if (!video_file.empty()) video = std::make_unique<VideoRecorder>(cell_sim, video_file);
-
-    perception_config.table.x_min = cell.fence_min.x() - 0.2;
-    KitController controller(b, chain, cell, Perception(perception_config),
-                             [&](double s) { cell_sim.Wait(s); });
-    KitRunOptions options;
-    options.cobot = speed == "cobot";
-    options.frames_dir = frames_dir;
-    options.progress = &std::cerr;
-    std::cerr << "run: " << Describe(order) << " from " << scene_spec.name << " seed " << seed
-              << " (" << speed << " speed, " << cell.strategy << ")\n";
-    int code = 0;
-    Report report;
-    try {
-      report = controller.Run(order, options);
-      code = report.fulfilled ? 0 : 1;
-    } catch (const BackendError& e) {
-      report.order = order;
-      report.errors.push_back(std::string("backend fault: ") + e.what());
-      report.stop_reason = "backend fault";
-      code = 3;
-    }
-    report.bin_truth = cell_sim.truth().BinContents();
-    report.meta = {{"scene", scene_spec.name},
-                   {"seed", seed},
-                   {"backend", backend},
-                   {"speed", speed},
-                   {"strategy", cell.strategy}};
-    if (fault) {
-      report.meta["fault"] = {{"kind", ToString(fault->kind)},
-                              {"injected", injector->record().injected},
-                              {"detail", injector->record().detail}};
-    }
-    if (video) video->Finish();
+    trial.on_start = [&](SimCell& cell_sim) {
+      if (!video_file.empty()) video = std::make_unique<VideoRecorder>(cell_sim, video_file);
+      std::cerr << "run: " << Describe(order) << " from " << scene_spec.name << " seed " << seed
+                << " (" << speed << " speed, " << cell.strategy << ")\n";
+    };
+    trial.on_finish = [&] {
+      if (video) video->Finish();
+    };
+    const TrialResult result = RunSimTrial(trial);
+    const Report& report = result.report;
+    const int code = result.exit_code;
     if (!report_file.empty()) WriteFileAtomically(report_file, ToJson(report).dump(2) + "\n");
 
     std::cerr << "run: " << (report.fulfilled ? "fulfilled" : "NOT fulfilled") << " ("
@@ -195,6 +166,7 @@ int RunMain(int argc, char** argv) {
               << " picks, mean cycle " << report.mean_cycle_s << " s, sim " << report.sim_time_s
               << " s, wall " << report.wall_time_s << " s\n";
     for (const std::string& e : report.errors) std::cerr << "  error: " << e << "\n";
+    for (const std::string& w : report.warnings) std::cerr << "  warning: " << w << "\n";
     if (!report_file.empty()) std::cerr << "  report: " << report_file << "\n";
     if (!video_file.empty()) std::cerr << "  video: " << video_file << "\n";
     if (!frames_dir.empty()) std::cerr << "  frames: " << frames_dir << "/\n";

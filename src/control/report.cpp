@@ -26,6 +26,7 @@ nlohmann::json ToJson(const Report& r) {
                       {"limit_violations", r.limit_violations},
                       {"protective_stops", r.protective_stops},
                       {"errors", r.errors},
+                      {"warnings", r.warnings},
                       {"shortfall", r.shortfall},
                       {"stop_reason", r.stop_reason}};
   if (r.bin_truth) j["bin_truth"] = *r.bin_truth;
