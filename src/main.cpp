@@ -18,6 +18,8 @@ constexpr Subcommand kSubcommands[] = {
     {"run", brickkit::cli::RunMain, "build a kit: pick the ordered bricks into the bin"},
     {"render", brickkit::cli::RenderMain, "render a seeded scene: image, depth, truth, camera"},
     {"detect", brickkit::cli::DetectMain, "find bricks in an image: JSON on stdout"},
+    {"campaign", brickkit::cli::CampaignMain,
+     "many seeded kits in parallel, with faults: trials, summary, HTML report"},
 };
 
 int Usage(std::ostream& out) {

@@ -8,5 +8,6 @@ namespace brickkit::cli {
 int RenderMain(int argc, char** argv);
 int RunMain(int argc, char** argv);
 int DetectMain(int argc, char** argv);
+int CampaignMain(int argc, char** argv);
 
 }  // namespace brickkit::cli
