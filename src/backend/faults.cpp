@@ -169,7 +169,9 @@ class FaultInjector::FaultyCamera : public Camera {
       case FaultKind::kFreeze:
         if (burst && !last_.bgr.empty()) {
           frame = last_;
-          if (n == fault.trigger) f_.Inject("the camera repeats its last frame");
+          // Recorded on the first frame actually repeated: with trigger 1 there is no last
+          // frame yet, and the burst starts at the second capture.
+          if (!f_.record_.injected) f_.Inject("the camera repeats its last frame");
           return frame;  // the frozen frame does not become the new "last"
         }
         break;

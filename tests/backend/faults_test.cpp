@@ -96,6 +96,18 @@ TEST(Faults, BlackoutFreezeNoiseLatency) {
       EXPECT_EQ(again.timestamp_s, first.timestamp_s);
     }
     EXPECT_GT(f.camera().Capture().timestamp_s, first.timestamp_s);
+    EXPECT_TRUE(f.record().injected);
+  }
+  {
+    // The default trigger (the first capture): nothing to repeat yet, so the second capture
+    // repeats the first, and that is when the fault is recorded.
+    auto cell = HomeCell();
+    FaultInjector f(*cell, ParseFault("freeze"));
+    const Frame first = f.camera().Capture();
+    EXPECT_FALSE(f.record().injected);
+    cell->Wait(0.2);
+    EXPECT_EQ(f.camera().Capture().timestamp_s, first.timestamp_s);
+    EXPECT_TRUE(f.record().injected);
   }
   {
     auto cell = HomeCell();
