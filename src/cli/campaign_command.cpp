@@ -119,8 +119,9 @@ int Merge(const std::vector<std::string>& dirs, const std::string& out) {
         throw InputError("--merge: " + file + ":" + std::to_string(number) + ": " + e.what());
       }
       const uint64_t seed = t["seed"];
-      ThrowUnless(!seen.count(seed), "--merge: seed " + std::to_string(seed) + " is in both " +
-                                         seen[seed] + " and " + dir + " (overlapping shards?)");
+      if (const auto it = seen.find(seed); it != seen.end())
+        throw InputError("--merge: seed " + std::to_string(seed) + " is in both " + it->second +
+                         " and " + dir + " (overlapping shards?)");
       seen[seed] = dir;
       if (!t["frame"].is_null()) {  // bring the frame along: the merged folder stands alone
         const fs::path from = fs::path(dir) / t["frame"].get<std::string>();

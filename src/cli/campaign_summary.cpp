@@ -219,8 +219,9 @@ json TrialRecord(const TrialResult& result, const std::string& family, const std
   if (outcome != "fulfilled") {
     std::string reason = wrong ? "wrong kit: bin holds " + OrderText(rec["bin_truth"]) + "; "
                                : std::string();
-    reason += r["stop_reason"].get<std::string>();
-    if (!r["errors"].empty()) reason += ": " + r["errors"][0].get<std::string>();
+    const std::string stop = r["stop_reason"].get<std::string>();
+    const std::string first = r["errors"].empty() ? "" : r["errors"][0].get<std::string>();
+    reason += first.rfind(stop, 0) == 0 ? first : first.empty() ? stop : stop + ": " + first;
     rec["reason"] = reason;
   }
   return rec;
