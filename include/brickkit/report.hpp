@@ -31,7 +31,7 @@ struct Report {
   int protective_stops = 0;
   std::vector<std::string> errors;
   std::vector<std::string> warnings;  // sensor anomalies noticed on the control side (camera)
-  Order shortfall;  // bricks still missing when the run ended
+  Order shortfall;                    // bricks still missing when the run ended
   std::string stop_reason;
   nlohmann::json meta;  // scene, seed, backend, speed, strategy
 };

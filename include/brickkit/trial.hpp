@@ -39,7 +39,7 @@ struct TrialSpec {
 };
 
 struct TrialResult {
-  Report report;  // with bin_truth, meta {scene, seed, fault?} and camera warnings
+  Report report;      // with bin_truth, meta {scene, seed, fault?} and camera warnings
   int exit_code = 0;  // 0 fulfilled, 1 not, 3 backend fault
   std::optional<FaultSpec> fault;
   FaultRecord fault_record;

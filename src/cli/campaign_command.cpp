@@ -55,9 +55,9 @@ std::pair<int, int> ParseShard(const std::string& text) {
     size_t a = 0, b = 0;
     const int k = std::stoi(text.substr(0, slash), &a);
     const int n = std::stoi(text.substr(slash + 1), &b);
-    ThrowUnless(a == slash && b == text.size() - slash - 1 && text[0] != '-' && k >= 0 &&
-                    n >= 1 && k < n,
-                "");
+    ThrowUnless(
+        a == slash && b == text.size() - slash - 1 && text[0] != '-' && k >= 0 && n >= 1 && k < n,
+        "");
     return {k, n};
   } catch (...) {
     throw InputError(bad);
@@ -91,12 +91,12 @@ void WriteOutputs(const std::string& out, const std::vector<json>& trials, json 
 }
 
 int Verdict(const json& summary, const std::string& out) {
-  std::cerr << "campaign: " << summary["fulfilled"] << "/" << summary["trials"]
-            << " fulfilled, " << summary["wrong_kits"] << " wrong kits, mean cycle "
-            << std::fixed << std::setprecision(2) << summary["mean_cycle_s"].get<double>()
-            << " s (p95 " << summary["p95_cycle_s"].get<double>() << "), faults "
-            << summary["faults_injected"] << " injected / " << summary["faults_undetected"]
-            << " undetected\n  outputs: " << out << "/{trials.jsonl,summary.json,report.html}\n";
+  std::cerr << "campaign: " << summary["fulfilled"] << "/" << summary["trials"] << " fulfilled, "
+            << summary["wrong_kits"] << " wrong kits, mean cycle " << std::fixed
+            << std::setprecision(2) << summary["mean_cycle_s"].get<double>() << " s (p95 "
+            << summary["p95_cycle_s"].get<double>() << "), faults " << summary["faults_injected"]
+            << " injected / " << summary["faults_undetected"] << " undetected\n  outputs: " << out
+            << "/{trials.jsonl,summary.json,report.html}\n";
   return summary["fulfilled"] == summary["trials"] && summary["wrong_kits"] == 0 ? 0 : 1;
 }
 
@@ -221,9 +221,9 @@ int CampaignMain(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const bool tty = ::isatty(2) == 1;
     const int workers = std::min<int>(jobs, static_cast<int>(seeds.size()));
-    std::cerr << "campaign: " << seeds.size() << " trials of " << scene.name << " (seeds "
-              << seed0 << ".." << seed0 + trials - 1 << ", shard " << shard_k << "/" << shard_n
-              << "), " << workers << " jobs\n";
+    std::cerr << "campaign: " << seeds.size() << " trials of " << scene.name << " (seeds " << seed0
+              << ".." << seed0 + trials - 1 << ", shard " << shard_k << "/" << shard_n << "), "
+              << workers << " jobs\n";
     auto progress = [&] {
       const double el =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -233,8 +233,7 @@ int CampaignMain(int argc, char** argv) {
                 << std::string(width - filled, '.') << "] " << done << "/" << seeds.size()
                 << " fulfilled " << ok << " | " << std::fixed << std::setprecision(1)
                 << 60.0 * done / std::max(el, 1e-9) << " trials/min | elapsed " << Clock(el)
-                << " ETA " << Clock(eta) << (tty && done < seeds.size() ? "" : "\n")
-                << std::flush;
+                << " ETA " << Clock(eta) << (tty && done < seeds.size() ? "" : "\n") << std::flush;
     };
     auto worker = [&] {
       for (size_t i; (i = next++) < seeds.size();) {
@@ -261,19 +260,29 @@ int CampaignMain(int argc, char** argv) {
             std::set<fs::path> pngs;
             for (const auto& e : fs::directory_iterator(frames)) pngs.insert(e.path());
             if (!pngs.empty()) {
-              frame = "frames/seed_" + std::to_string(seed) + "_" +
-                      pngs.rbegin()->filename().string();
+              frame =
+                  "frames/seed_" + std::to_string(seed) + "_" + pngs.rbegin()->filename().string();
               fs::copy_file(*pngs.rbegin(), out_dir + "/" + frame,
                             fs::copy_options::overwrite_existing);
             }
           }
           rec = TrialRecord(result, scene.family, frame);
         } catch (const std::exception& e) {  // a trial that could not run is a failed trial
-          rec = {{"seed", seed}, {"scene", scene.name}, {"family", scene.family},
-                 {"order", spec.order}, {"outcome", "error"}, {"exit_code", 2},
-                 {"fulfilled", false}, {"wrong_kit", false}, {"bin_truth", nullptr},
-                 {"picks", json::array()}, {"cycle_s", json::array()}, {"mean_cycle_s", 0.0},
-                 {"wall_time_s", 0.0}, {"fault", nullptr}, {"frame", nullptr},
+          rec = {{"seed", seed},
+                 {"scene", scene.name},
+                 {"family", scene.family},
+                 {"order", spec.order},
+                 {"outcome", "error"},
+                 {"exit_code", 2},
+                 {"fulfilled", false},
+                 {"wrong_kit", false},
+                 {"bin_truth", nullptr},
+                 {"picks", json::array()},
+                 {"cycle_s", json::array()},
+                 {"mean_cycle_s", 0.0},
+                 {"wall_time_s", 0.0},
+                 {"fault", nullptr},
+                 {"frame", nullptr},
                  {"reason", std::string("trial did not run: ") + e.what()}};
         }
         fs::remove_all(frames);

@@ -37,11 +37,20 @@ std::string Escape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -83,17 +92,19 @@ std::string OrderText(const json& order) {
 std::string BarChart(const std::vector<std::tuple<std::string, double, std::string>>& bars) {
   const int row = 22, label_w = 150, bar_w = 360;
   std::ostringstream s;
-  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << label_w + bar_w + 110
-    << "' height='" << row * bars.size() + 8 << "'>";
+  s << "<svg xmlns='http://www.w3.org/2000/svg' width='" << label_w + bar_w + 110 << "' height='"
+    << row * bars.size() + 8 << "'>";
   int y = 4;
   for (const auto& [label, f, text] : bars) {
     s << "<text x='0' y='" << y + 15 << "' font-size='13'>" << Escape(label) << "</text>"
       << "<rect x='" << label_w << "' y='" << y << "' width='" << bar_w << "' height='" << row - 6
       << "' fill='#eee'/><rect x='" << label_w << "' y='" << y << "' width='"
       << Fixed(bar_w * std::clamp(f, 0.0, 1.0), 1) << "' height='" << row - 6 << "' fill='"
-      << (f >= 0.99 ? "#3a3" : f >= 0.9 ? "#da3" : "#c33") << "'/><text x='"
-      << label_w + bar_w + 6 << "' y='" << y + 15 << "' font-size='13'>" << Escape(text)
-      << "</text>";
+      << (f >= 0.99  ? "#3a3"
+          : f >= 0.9 ? "#da3"
+                     : "#c33")
+      << "'/><text x='" << label_w + bar_w + 6 << "' y='" << y + 15 << "' font-size='13'>"
+      << Escape(text) << "</text>";
     y += row;
   }
   s << "</svg>";
@@ -118,8 +129,7 @@ std::string Histogram(const std::vector<double>& v) {
     const double h = static_cast<double>(H - 20) * n[i] / top;
     s << "<rect x='" << Fixed(left + i * bw, 1) << "' y='" << Fixed(H - h, 1) << "' width='"
       << Fixed(bw - 1, 1) << "' height='" << Fixed(h, 1) << "' fill='#47a'><title>"
-      << Fixed(lo + i * w) << "-" << Fixed(lo + (i + 1) * w) << " s: " << n[i]
-      << "</title></rect>";
+      << Fixed(lo + i * w) << "-" << Fixed(lo + (i + 1) * w) << " s: " << n[i] << "</title></rect>";
   }
   for (int i = 0; i <= bins; i += std::max(1, bins / 8))
     s << "<text x='" << Fixed(left + i * bw, 1) << "' y='" << H + 16 << "' font-size='11'>"
@@ -167,7 +177,8 @@ bool FaultDetected(const std::string& kind, const json& report, int exit_code, b
     }
     return false;
   }
-  if (kind == "blackout" || kind == "freeze") return !report.value("warnings", json::array()).empty();
+  if (kind == "blackout" || kind == "freeze")
+    return !report.value("warnings", json::array()).empty();
   if (kind == "disconnect" || kind == "timeout") return exit_code == 3;
   if (kind == "add" || kind == "remove") return !wrong_kit;
   return false;  // noise, latency: nothing on the control side looks for them yet
@@ -184,7 +195,7 @@ json TrialRecord(const TrialResult& result, const std::string& family, const std
                      {"cycle_s", p["cycle_s"]}});
     if (p["outcome"] == "placed") cycles.push_back(p["cycle_s"]);
   }
-  std::string outcome = result.exit_code == 3 ? "backend_fault"
+  std::string outcome = result.exit_code == 3        ? "backend_fault"
                         : r["fulfilled"].get<bool>() ? "fulfilled"
                                                      : "not_fulfilled";
   if (wrong) outcome = "wrong_kit";
@@ -217,8 +228,8 @@ json TrialRecord(const TrialResult& result, const std::string& family, const std
                     {"detail", result.fault_record.detail}};
   }
   if (outcome != "fulfilled") {
-    std::string reason = wrong ? "wrong kit: bin holds " + OrderText(rec["bin_truth"]) + "; "
-                               : std::string();
+    std::string reason =
+        wrong ? "wrong kit: bin holds " + OrderText(rec["bin_truth"]) + "; " : std::string();
     const std::string stop = r["stop_reason"].get<std::string>();
     const std::string first = r["errors"].empty() ? "" : r["errors"][0].get<std::string>();
     reason += first.rfind(stop, 0) == 0 ? first : first.empty() ? stop : stop + ": " + first;
@@ -285,8 +296,8 @@ std::string RenderHtml(const json& summary, const std::vector<json>& trials,
     << "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;"
     << "font-size:13px;text-align:left}th{background:#f4f4f4}.bad{color:#c33}</style></head><body>"
     << "<h1>brickkit campaign</h1><table>";
-  for (const char* k : {"scene", "seed0", "shard", "jobs", "wall_time_s", "trials_per_minute",
-                        "merged_from"})
+  for (const char* k :
+       {"scene", "seed0", "shard", "jobs", "wall_time_s", "trials_per_minute", "merged_from"})
     if (summary.contains(k))
       h << "<tr><th>" << k << "</th><td>" << Escape(summary[k].dump()) << "</td></tr>";
   const int injected = summary["faults_injected"].get<int>();
@@ -328,17 +339,19 @@ std::string RenderHtml(const json& summary, const std::vector<json>& trials,
   }
 
   h << "<h2>Failed trials</h2>";
-  if (summary["failures"].empty()) h << "<p>none</p>";
-  else h << "<table><tr><th>seed</th><th>order</th><th>fault</th><th>reason</th><th>frame</th></tr>";
+  if (summary["failures"].empty())
+    h << "<p>none</p>";
+  else
+    h << "<table><tr><th>seed</th><th>order</th><th>fault</th><th>reason</th><th>frame</th></tr>";
   for (const json& t : trials) {
     if (t["outcome"] == "fulfilled") continue;
     h << "<tr><td>" << t["seed"] << "</td><td>" << Escape(OrderText(t["order"])) << "</td><td>"
-      << (t["fault"].is_null() ? "" : Escape(t["fault"]["kind"].get<std::string>()))
-      << "</td><td>" << Escape(t["reason"].is_null() ? "" : t["reason"].get<std::string>())
-      << "</td><td>"
+      << (t["fault"].is_null() ? "" : Escape(t["fault"]["kind"].get<std::string>())) << "</td><td>"
+      << Escape(t["reason"].is_null() ? "" : t["reason"].get<std::string>()) << "</td><td>"
       << (t["frame"].is_null()
               ? std::string("(none)")
-              : Thumbnail((std::filesystem::path(out_dir) / t["frame"].get<std::string>()).string()))
+              : Thumbnail(
+                    (std::filesystem::path(out_dir) / t["frame"].get<std::string>()).string()))
       << "</td></tr>";
   }
   if (!summary["failures"].empty()) h << "</table>";
@@ -350,10 +363,13 @@ std::string RenderHtml(const json& summary, const std::vector<json>& trials,
     h << "<tr><td>" << t["seed"] << "</td><td>" << Escape(OrderText(t["order"])) << "</td><td"
       << (ok ? "" : " class='bad'") << ">" << t["outcome"].get<std::string>() << "</td><td>"
       << Escape(t["bin_truth"].is_null() ? "" : OrderText(t["bin_truth"])) << "</td><td>"
-      << (t["fault"].is_null() ? "" : Escape(t["fault"]["kind"].get<std::string>()) +
-                                          (t["fault"]["injected"].get<bool>() ? "" : " (not injected)"))
+      << (t["fault"].is_null() ? ""
+                               : Escape(t["fault"]["kind"].get<std::string>()) +
+                                     (t["fault"]["injected"].get<bool>() ? "" : " (not injected)"))
       << "</td><td>"
-      << (t["fault"].is_null() ? "" : t["fault"]["detected"].get<bool>() ? "yes" : "NO")
+      << (t["fault"].is_null()                 ? ""
+          : t["fault"]["detected"].get<bool>() ? "yes"
+                                               : "NO")
       << "</td><td>" << Fixed(t["mean_cycle_s"].get<double>()) << "</td><td>"
       << Fixed(t["wall_time_s"].get<double>()) << "</td></tr>";
   }

@@ -71,7 +71,8 @@ cv::RotatedRect SoftRect(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect
     const uint8_t* in = inner.ptr<uint8_t>(y);
     const uint8_t* p = bgr.ptr<uint8_t>(box.y + y) + 3 * box.x;
     for (int x = 0; x < part.cols; ++x) {
-      if (in[x]) ++hist[opponent[ColourLut::Index(p[3 * x], p[3 * x + 1], p[3 * x + 2])]], ++n_inner;
+      if (in[x])
+        ++hist[opponent[ColourLut::Index(p[3 * x], p[3 * x + 1], p[3 * x + 2])]], ++n_inner;
     }
   }
   if (n_inner < 8) return fallback;
@@ -142,7 +143,8 @@ std::vector<RowPiece> DecomposeRow(const std::vector<FamilyMember>& family, doub
     const double span = across ? width : length, other = across ? length : width;
     std::vector<RowPiece> options;
     for (const FamilyMember& f : family) {
-      if (std::abs(f.width - other) < 0.1 * other + 0.001) options.push_back({f.name, f.length, bool(across)});
+      if (std::abs(f.width - other) < 0.1 * other + 0.001)
+        options.push_back({f.name, f.length, bool(across)});
       if (f.length != f.width && std::abs(f.length - other) < 0.1 * other + 0.001)
         options.push_back({f.name, f.width, bool(across)});
     }

@@ -43,7 +43,6 @@ enum class PartKind { kWhole, kSplit, kConnected };
 // Fits, measures and checks one part (CV_8U mask of box's size, in the image at box.tl());
 // appends a Brick or a Rejection to ctx.result.
 void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,
-                 const cv::Rect& box, PartKind kind,
-                 std::vector<std::vector<cv::Point>>& contours);
+                 const cv::Rect& box, PartKind kind, std::vector<std::vector<cv::Point>>& contours);
 
 }  // namespace brickkit::perception

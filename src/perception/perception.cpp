@@ -151,8 +151,8 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
   if (f == 0) f = result.crop.width >= 480 && min_area >= 200 ? 2 : 1;
   CoarseLabels(crop, f, ws.lut, ws.labels);
 
-  perception::BlobContext ctx{bgr, depth, camera, &config_, &scale, min_area, ws.lut.opponent(),
-                               ws.lut.data(), &result};
+  perception::BlobContext ctx{
+      bgr, depth, camera, &config_, &scale, min_area, ws.lut.opponent(), ws.lut.data(), &result};
   for (size_t k = 0; k < config_.colours.size(); ++k) {
     const int label = static_cast<int>(k) + 1;
     cv::compare(ws.labels, label, ws.coarse_mask, cv::CMP_EQ);

@@ -62,8 +62,8 @@ TEST(CampaignCommand, BadInputExitsTwoAndNamesIt) {
 // The regression gate of CI: a family that passes, with thresholds.
 TEST(CampaignCommand, TwelveDemo1TrialsOnTwoJobsPassTheGate) {
   const auto dir = TempDir("campaign_gate");
-  const auto r = RunBrickkit("campaign" + kScene + " --trials 12 --seed0 1 --jobs 2 --out " +
-                             dir.string());
+  const auto r =
+      RunBrickkit("campaign" + kScene + " --trials 12 --seed0 1 --jobs 2 --out " + dir.string());
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
   EXPECT_NE(r.output.find("12/12"), std::string::npos) << r.output;  // the progress bar's end
   EXPECT_NE(r.output.find("ETA"), std::string::npos) << r.output;
@@ -100,8 +100,9 @@ TEST(CampaignCommand, ShardsMergeIntoTheWholeCampaign) {
   ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
   const json s = ReadJson(dir / "all" / "summary.json");
   EXPECT_EQ(s["trials"], 4);
-  EXPECT_EQ(s["fulfilled"].get<int>(), ReadJson(dir / "0" / "summary.json")["fulfilled"].get<int>() +
-                                           ReadJson(dir / "1" / "summary.json")["fulfilled"].get<int>());
+  EXPECT_EQ(s["fulfilled"].get<int>(),
+            ReadJson(dir / "0" / "summary.json")["fulfilled"].get<int>() +
+                ReadJson(dir / "1" / "summary.json")["fulfilled"].get<int>());
   std::set<int> seeds;
   for (const json& t : ReadLines(dir / "all" / "trials.jsonl")) seeds.insert(t["seed"].get<int>());
   EXPECT_EQ(seeds, (std::set<int>{20, 21, 22, 23}));
@@ -151,9 +152,9 @@ TEST(CampaignSummary, CountsFailuresFaultsAndCycleTimes) {
   const json slip = {{"kind", "slip"}, {"injected", true}, {"detected", true}};
   const json quiet = {{"kind", "drop"}, {"injected", true}, {"detected", false}};
   const json never = {{"kind", "drop"}, {"injected", false}, {"detected", false}};
-  const json s = cli::Summarise({Record(1, "fulfilled", false, slip),
-                                 Record(2, "wrong_kit", true, quiet),
-                                 Record(3, "not_fulfilled", false, never)});
+  const json s =
+      cli::Summarise({Record(1, "fulfilled", false, slip), Record(2, "wrong_kit", true, quiet),
+                      Record(3, "not_fulfilled", false, never)});
   EXPECT_EQ(s["trials"], 3);
   EXPECT_EQ(s["fulfilled"], 1);
   EXPECT_EQ(s["wrong_kits"], 1);

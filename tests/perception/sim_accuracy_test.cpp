@@ -170,8 +170,9 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
         "%s seeds %d..%d: truth %d matched %d detections %d false %d | recall %.4f "
         "precision %.4f | L/T flagged %d | centre p95 %.2f mm | yaw p95 %.2f deg (%zu elongated)\n",
         scene.c_str(), seeds.front(), seeds.back(), t.truth, t.matched, t.detections,
-        t.false_positives, recall, precision, t.connected_flagged, 1000 * Percentile(t.centre_err_m, 0.95),
-        180 / M_PI * Percentile(t.yaw_err_rad, 0.95), t.yaw_err_rad.size());
+        t.false_positives, recall, precision, t.connected_flagged,
+        1000 * Percentile(t.centre_err_m, 0.95), 180 / M_PI * Percentile(t.yaw_err_rad, 0.95),
+        t.yaw_err_rad.size());
     for (size_t i = 0; i < std::min<size_t>(t.misses.size(), 12); ++i) {
       std::printf("  %s\n", t.misses[i].c_str());
     }
