@@ -40,6 +40,7 @@ class KitController {
   struct Target;
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
+  bool InBin(const Eigen::Vector2d& xy) const;
   Order CountBin(const DetectionResult& detections) const;
   JointVector Home() const;
   ExecutionResult Move(const JointTrajectory& t, const ExecutionMonitor& monitor, Report* report);

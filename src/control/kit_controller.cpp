@@ -28,6 +28,9 @@ double Since(Clock::time_point t0) {
 }
 
 constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maximum)
+// TCP height above the bin floor at the release: the held brick's underside is ~12 mm below
+// the TCP and the pads 9 mm, so it is let go about 1.5 cm above the floor.
+constexpr double kReleaseAboveFloor = 0.028;
 
 // Colours in the order they are picked: red, then blue, then the rest by name.
 int ColourRank(const std::string& c) { return c == "red" ? 0 : c == "blue" ? 1 : 2; }
@@ -116,14 +119,43 @@ bool KitController::HazardIn(const Frame& f) const {
   return area > cell_.hazard_min_area;
 }
 
+bool KitController::InBin(const Eigen::Vector2d& xy) const {
+  const Eigen::Vector2d d = (xy - cell_.bin_centre).cwiseAbs();
+  return d.x() < cell_.bin_inner_half.x() + 0.005 && d.y() < cell_.bin_inner_half.y() + 0.005;
+}
+
 Order KitController::CountBin(const DetectionResult& detections) const {
-  Order found;
-  for (const Brick& b : detections.bricks) {
-    if (!b.has_pose) continue;
-    const Eigen::Vector2d d = (b.centre_B.head<2>() - cell_.bin_centre).cwiseAbs();
-    if (d.x() < cell_.bin_inner_half.x() + 0.005 && d.y() < cell_.bin_inner_half.y() + 0.005)
-      ++found[b.colour];
+  // Only released bricks are in the bin, each let go low over its own slot (slots are >= 5.7
+  // cm apart). Every blob of a brick colour there is part of one: a detection, or a blob that
+  // perception did not report as a brick (one on its side or tilted looks too small or too
+  // elongated). Blobs of a colour closer than kSameBrick are pieces of one brick (a tilted
+  // brick can be split in two).
+  constexpr double kSameBrick = 0.03;  // m
+  struct Blob {
+    std::string colour;
+    Eigen::Vector2d xy;
+  };
+  std::vector<Blob> blobs;
+  for (const Brick& b : detections.bricks)
+    if (b.has_pose && InBin(b.centre_B.head<2>())) blobs.push_back({b.colour, b.centre_B.head<2>()});
+  for (const Rejection& r : detections.rejected) {
+    const auto p = last_frame_.camera.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
+    if (p && InBin(p->head<2>())) blobs.push_back({r.colour, p->head<2>()});
   }
+  // Single-link groups per colour: a blob joins every group it is near (merging them).
+  std::vector<int> group(blobs.size());
+  for (size_t i = 0; i < blobs.size(); ++i) group[i] = static_cast<int>(i);
+  for (size_t i = 0; i < blobs.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (blobs[i].colour == blobs[j].colour && (blobs[i].xy - blobs[j].xy).norm() < kSameBrick) {
+        const int from = group[i], to = group[j];
+        for (int& g : group)
+          if (g == from) g = to;
+      }
+  std::map<int, std::string> groups;
+  for (size_t i = 0; i < blobs.size(); ++i) groups[group[i]] = blobs[i].colour;
+  Order found;
+  for (const auto& [g, colour] : groups) ++found[colour];
   return found;
 }
 
@@ -416,8 +448,34 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     pick.phases_s["transfer"] = now() - ts;
     if (tr.status == ExecutionResult::Status::kRejected) break;
     ts = now();
+    // Lower straight down into the slot before letting go: a brick dropped from a few mm
+    // lands flat where it was put instead of bouncing into its neighbours. Back up after.
+    JointTrajectory lower;
+    const double release_z = motion.bin_release_z;
+    const bool low_release =
+        !dropped && cell_.bin_floor_z + kReleaseAboveFloor < release_z &&
+        PlanVerticalMove(chain_, backend_.arm->state().q,
+                         cell_.bin_floor_z + kReleaseAboveFloor - release_z, motion.motion, &lower);
+    if (low_release) {
+      const ExecutionResult lr = Move(
+          lower,
+          [&](const ArmState&) {
+            dropped = !backend_.gripper->state().is_grasped;
+            return !dropped;
+          },
+          &report);
+      if (lr.status == ExecutionResult::Status::kRejected) break;
+    }
     // Open just enough to let go: the next brick of the same size needs no other opening.
     backend_.gripper->Move(std::min(0.08, target->width + 0.024), kOpenSpeed);
+    if (low_release) {  // from wherever the lowering ended (it stops on a drop)
+      const JointVector q = backend_.arm->state().q;
+      JointTrajectory raise;
+      const double up = release_z - ForwardKinematics(chain_, q).translation().z();
+      if (up > 0.001 && (!PlanVerticalMove(chain_, q, up, motion.motion, &raise) ||
+                         !Move(raise, nullptr, &report).ok()))
+        break;
+    }
     if (dropped) {
       pick.outcome = "dropped";
       pick.phases_s["release"] = now() - ts;
