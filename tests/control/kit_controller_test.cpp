@@ -61,6 +61,17 @@ TEST(Kitting, Demo1SimpleFulfilsTheOrder) {
   EXPECT_EQ(r.report.picks.front().colour, "red");  // red before blue
 }
 
+TEST(Kitting, Demo2ShapesFillsTheBinWithExactlyTheOrder) {
+  // All sizes 1x2 ... 2x6: each brick is released low in its own slot and the bin is counted
+  // by perception at the rest posture; the simulator's truth must agree.
+  const Order order = {{"red", 3}, {"blue", 3}};
+  const KitRun r = Kit("demo2_shapes", 26, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_EQ(r.report.delivered, order);
+  EXPECT_EQ(r.report.limit_violations, 0);
+}
+
 TEST(Kitting, Demo4CobotWaitsForThePersonsBricks) {
   // The table starts with at most two of each colour; the rest are dropped by a person.
   const Order order = {{"red", 3}, {"blue", 3}};
