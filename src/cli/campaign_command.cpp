@@ -103,7 +103,6 @@ int Verdict(const json& summary, const std::string& out) {
 int Merge(const std::vector<std::string>& dirs, const std::string& out) {
   std::vector<json> trials;
   std::map<uint64_t, std::string> seen;  // seed -> shard folder
-  fs::create_directories(out + "/frames");
   for (const std::string& dir : dirs) {
     const std::string file = dir + "/trials.jsonl";
     std::ifstream in(file);
@@ -163,6 +162,11 @@ int CampaignMain(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder")->required();
 
   return RunCommand(app, argc, argv, [&]() -> int {
+    try {
+      fs::create_directories(out_dir + "/frames");
+    } catch (const fs::filesystem_error& e) {
+      throw InputError("--out: cannot make the folder " + out_dir + ": " + e.code().message());
+    }
     if (!merge_dirs.empty()) {
       ThrowUnless(scene_file.empty() && trials_text.empty(),
                   "--merge: give only the folders and --out (no --scene or --trials)");
@@ -210,7 +214,6 @@ int CampaignMain(int argc, char** argv) {
     }
     ThrowUnless(!seeds.empty(), "--shard: " + shard_text + " of " + std::to_string(trials) +
                                     " trials holds no seed");
-    fs::create_directories(out_dir + "/frames");
     const std::string scratch = out_dir + "/.scratch";
     const Chain chain = Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"));
 

@@ -50,6 +50,7 @@ TEST(CampaignCommand, BadInputExitsTwoAndNamesIt) {
       {" --scene /nonexistent.yaml --trials 2" + out, "/nonexistent.yaml"},
       {kScene + " --trials 2 --red 30" + out, "capacity"},
       {kScene + " --trials 2", "--out"},
+      {kScene + " --trials 2 --out /dev/null/x", "--out"},
       {" --merge /nonexistent_shard" + out, "/nonexistent_shard/trials.jsonl"},
   };
   for (const Case& c : cases) {
