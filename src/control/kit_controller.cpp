@@ -137,7 +137,8 @@ Order KitController::CountBin(const DetectionResult& detections) const {
   };
   std::vector<Blob> blobs;
   for (const Brick& b : detections.bricks)
-    if (b.has_pose && InBin(b.centre_B.head<2>())) blobs.push_back({b.colour, b.centre_B.head<2>()});
+    if (b.has_pose && InBin(b.centre_B.head<2>()))
+      blobs.push_back({b.colour, b.centre_B.head<2>()});
   for (const Rejection& r : detections.rejected) {
     const auto p = last_frame_.camera.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
     if (p && InBin(p->head<2>())) blobs.push_back({r.colour, p->head<2>()});
@@ -318,6 +319,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       if (!b.has_pose || !b.graspable || b.score < cell_.min_score) continue;
       if (!need.count(b.colour)) continue;
       const Eigen::Vector2d xy = b.centre_B.head<2>();
+      // The fence in height too: a brick's top lies within a few centimetres of the table.
+      if (b.centre_B.z() < -0.01 || b.centre_B.z() > 0.06) continue;
       if ((xy.array() < cell_.fence_min.array()).any() ||
           (xy.array() > cell_.fence_max.array()).any())
         continue;

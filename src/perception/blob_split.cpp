@@ -148,7 +148,15 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
   std::vector<int> hull;
   cv::convexHull(contour, hull, false, false);
   std::vector<cv::Vec4i> defects;
-  if (hull.size() > 3) cv::convexityDefects(contour, hull, defects);
+  if (hull.size() > 3) {
+    // OpenCV refuses contours that touch themselves ("convex hull indices are not
+    // monotonous"); such a blob is then not split at concave corners, only by the other cues.
+    try {
+      cv::convexityDefects(contour, hull, defects);
+    } catch (const cv::Exception&) {
+      defects.clear();
+    }
+  }
   const double min_depth = 0.04 * std::sqrt(double(cv::countNonZero(blob)));
   const double reach = rect.size.width + rect.size.height;
 
