@@ -153,7 +153,9 @@ int RunMain(int argc, char** argv) {
                 << " (" << speed << " speed, " << cell.strategy << ")\n";
     };
     trial.on_finish = [&] {
+      // Done while the simulated cell still exists: the recorder watches its steps.
       if (video) video->Finish();
+      video.reset();
     };
     const TrialResult result = RunSimTrial(trial);
     const Report& report = result.report;

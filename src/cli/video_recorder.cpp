@@ -18,7 +18,9 @@ VideoRecorder::VideoRecorder(SimCell& cell, const std::string& path, double fps)
   cell_.set_step_observer([this] { OnStep(); });
 }
 
-VideoRecorder::~VideoRecorder() { cell_.set_step_observer(nullptr); }
+VideoRecorder::~VideoRecorder() {
+  if (!finished_) cell_.set_step_observer(nullptr);
+}
 
 void VideoRecorder::OnStep() {
   SimWorld& w = cell_.world();

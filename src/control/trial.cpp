@@ -38,6 +38,14 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
   CameraMonitor monitor(*b.camera);
   b.camera = &monitor;
   if (spec.on_start) spec.on_start(cell_sim);
+  // on_finish runs before the cell goes, on every way out of here.
+  struct Finally {
+    const std::function<void()>& f;
+    bool done = false;
+    ~Finally() {
+      if (!done && f) f();
+    }
+  } finally{spec.on_finish};
 
   PerceptionConfig perception_config = spec.perception;
   perception_config.table.x_min = spec.cell.fence_min.x() - 0.2;
@@ -71,6 +79,7 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
                             {"injected", result.fault_record.injected},
                             {"detail", result.fault_record.detail}};
   }
+  finally.done = true;
   if (spec.on_finish) spec.on_finish();
   return result;
 }

@@ -50,6 +50,9 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* model, int width, int height
 }
 
 OffscreenRenderer::~OffscreenRenderer() {
+  // Another renderer's context may be current (a video recorder beside the camera): free the
+  // GL objects in their own context.
+  OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
   mjr_freeContext(&gl_->render);
   mjv_freeScene(&gl_->scene);
   OSMesaDestroyContext(gl_->context);

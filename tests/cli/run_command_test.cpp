@@ -62,5 +62,15 @@ TEST(RunCommand, AKitInSimulationWritesItsReport) {
   EXPECT_FALSE(std::filesystem::is_empty(dir / "frames"));
 }
 
+TEST(RunCommand, AVideoOfTheRunIsWrittenWhole) {
+  const auto dir = testing::TempDir("run_video");
+  const std::string video = (dir / "run.mp4").string();
+  const auto r = RunBrickkit("run" + kScene + " --red 1 --seed 32 --video " + video);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GT(std::filesystem::file_size(video), 10000u);
+  // Nothing but the video is left in the folder (no temporary file).
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
+}
+
 }  // namespace
 }  // namespace brickkit
