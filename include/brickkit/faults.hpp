@@ -32,9 +32,10 @@ const char* ToString(FaultKind kind);
 
 struct FaultSpec {
   FaultKind kind = FaultKind::kSlip;
-  int trigger = 1;       // on the n-th grasp (slip, drop), capture (camera, remove) or move
-  int count = 3;         // frames affected (blackout, freeze, noise)
-  double seconds = 0.3;  // delay (latency), time into the transfer (drop), time of an add
+  int trigger = 1;  // on the n-th grasp (slip, drop), capture (camera, remove) or move
+  int count = 3;    // frames affected (blackout, freeze, noise)
+  double seconds =
+      0.3;  // delay (latency), time into the transfer (drop: 0.1 unless given), time of an add
 };
 
 // "slip", "blackout:2" (trigger 2), "latency:0.5" (seconds); InputError names the bad text and
@@ -80,7 +81,7 @@ class FaultInjector {
   std::unique_ptr<FaultyCamera> camera_;
   int grasps_ = 0, captures_ = 0, moves_ = 0;
   bool drop_armed_ = false;
-  double drop_at_s_ = 0;
+  int drop_move_ = 0;  // the arm move (counted) in which a drop happens
   double normal_friction_ = 1;
 };
 

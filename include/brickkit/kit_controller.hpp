@@ -38,6 +38,12 @@ class KitController {
 
  private:
   struct Target;
+  // How to take brick `b`: across its width or (a short brick) its length, at the usual or a
+  // tight opening: the first with nothing under the pads in the last frame's depth.
+  Target ChooseGrasp(const Brick& b) const;
+  // Whether every detection that touched target `t` is still on the table (or hidden from
+  // the camera), from a new image.
+  bool TouchingStayed(const Target& t, const KitRunOptions& options);
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;

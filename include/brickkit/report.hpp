@@ -1,6 +1,7 @@
 // The run report of DESIGN.md: what was asked, what the bin holds, how each pick went.
 #pragma once
 
+#include <array>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -14,7 +15,10 @@ namespace brickkit {
 struct PickRecord {
   std::string colour;
   int attempts = 0;
-  std::string outcome;  // "placed", "missed", "dropped", "slipped", "gave_up"
+  std::string outcome;               // "placed", "missed", "dropped", "slipped", "gave_up",
+                                     // "put_back" (it came up with more than one brick)
+  std::string size;                  // the brick family member perception matched ("2x4"), or empty
+  std::array<double, 3> target_B{};  // m, the grasp point in the base frame
   // perceive and plan: computing time (wall, s); the motion phases: backend clock (s).
   std::map<std::string, double> phases_s;
   double cycle_s() const;

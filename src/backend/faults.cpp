@@ -43,6 +43,8 @@ FaultSpec ParseFault(const std::string& text) {
     }
   }
   ThrowUnless(known, "--faults: unknown fault '" + text + "' (known: " + list + ")");
+  // Early in the transfer, near the table: a brick let go later flies on with the arm.
+  if (f.kind == FaultKind::kDrop) f.seconds = 0.1;
   if (colon == std::string::npos) return f;
   const std::string arg = text.substr(colon + 1);
   try {
@@ -90,9 +92,14 @@ class FaultInjector::FaultyArm : public Arm {
     const bool lose_link = (kind == FaultKind::kDisconnect || kind == FaultKind::kTimeout) &&
                            f_.moves_ == f_.fault_.trigger && !f_.record_.injected;
     int samples = 0;
+    // A drop happens `seconds` into the transfer (the second move after the grasp), or at
+    // 80% of a shorter one.
+    const bool drop_here = f_.drop_armed_ && f_.moves_ == f_.drop_move_;
+    const double drop_at =
+        f_.cell_.world().time() + std::min(f_.fault_.seconds, 0.8 * trajectory.duration());
     auto wrapped = [&](const ArmState& s) {
       ++samples;
-      if (f_.drop_armed_ && s.time_s >= f_.drop_at_s_) {
+      if (drop_here && f_.drop_armed_ && s.time_s >= drop_at) {
         f_.drop_armed_ = false;
         f_.cell_.SetPadFriction(0.0);
         f_.Inject("brick released from the fingers during a move");
@@ -137,9 +144,9 @@ class FaultInjector::FaultyGripper : public Gripper {
       f_.cell_.SetPadFriction(0.0);
       f_.Inject("pads lost their grip after a successful grasp");
     } else if (f_.fault_.kind == FaultKind::kDrop) {
-      // Released during the following moves, once the lift is over.
+      // Released during the transfer: the move after the lift.
       f_.drop_armed_ = true;
-      f_.drop_at_s_ = f_.cell_.world().time() + 0.6 + f_.fault_.seconds;
+      f_.drop_move_ = f_.moves_ + 2;
     }
     return ok;
   }

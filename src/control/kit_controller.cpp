@@ -15,6 +15,7 @@
 #include "brickkit/limit_checker.hpp"
 #include "brickkit/panda.hpp"
 #include "brickkit/pick_motion.hpp"
+#include "control/grasp_clearance.hpp"
 #include "core/atomic_file.hpp"
 #include "perception/output.hpp"
 
@@ -31,6 +32,12 @@ constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maxi
 // TCP height above the bin floor at the release: the held brick's underside is ~12 mm below
 // the TCP and the pads 9 mm, so it is let go about 1.5 cm above the floor.
 constexpr double kReleaseAboveFloor = 0.028;
+// Finger openings at a grasp: the grasped side plus this much (room for the pose's error), or,
+// when a neighbour stands where a finger would come down, the tighter one.
+constexpr double kOpeningRoom = 0.024, kTightOpeningRoom = 0.014;  // m
+// A brick whose long side is at most this can also be taken across its length.
+constexpr double kMaxAcrossLength = 0.040;  // m
+constexpr double kPadReach = 0.009;         // m, the pads reach this far below the TCP
 
 // Colours in the order they are picked: red, then blue, then the rest by name.
 int ColourRank(const std::string& c) { return c == "red" ? 0 : c == "blue" ? 1 : 2; }
@@ -54,6 +61,31 @@ double DistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return (a + t * ab - p).norm();
 }
 
+// Whether the measured top face of `b` is that of the family member perception matched.
+bool MeasuredAsOneBrick(const Brick& b) {
+  constexpr double kSideTolerance = 0.004;  // m; a stud's pitch is 8 mm
+  if (b.size.empty()) return false;
+  try {
+    const auto size = BrickSizeByName(b.size);
+    return std::abs(b.length - size.length) <= kSideTolerance &&
+           std::abs(b.width - size.width) <= kSideTolerance;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+// Whether the top of `b` (from depth) is where a brick lying on the table has it: at the
+// brick's height when flat; on its side, the face seen is its height wide and its top is at
+// its width (7.8 or 15.8 mm).
+bool RestsOnTable(const Brick& b) {
+  const double top = b.centre_B.z();
+  if (std::abs(top - kBrickHeight) <= 0.004) return true;
+  if (std::abs(b.width - kBrickHeight) > 0.002) return false;
+  for (const char* size : {"1x2", "2x2"})
+    if (std::abs(top - BrickSizeByName(size).width) <= 0.003) return true;
+  return false;
+}
+
 // Where in the bin the k-th brick is released: a 2 x 3 grid of slots, so that bricks do not
 // pile up where perception could not count them.
 Eigen::Vector2d BinSlot(const CellConfig& c, int k) {
@@ -66,8 +98,42 @@ Eigen::Vector2d BinSlot(const CellConfig& c, int k) {
 
 struct KitController::Target {
   Brick brick;
-  double width = 0;  // expected finger opening at the grasp, m
+  double width = 0;    // m, the side the fingers close on: the expected width at the grasp
+  double yaw = 0;      // rad, TCP yaw (the brick's yaw, or a quarter turn from it)
+  double opening = 0;  // m, finger opening before the descent
+  bool clear = true;   // no obstacle seen under the pads
+  // Centres (x, y in B) of the detections of its colour that touch it: if one of them leaves
+  // the table with it, the fingers hold more than this brick.
+  std::vector<Eigen::Vector2d> touching;
 };
+
+KitController::Target KitController::ChooseGrasp(const Brick& b) const {
+  double width = b.width, length = b.length;
+  try {
+    if (!b.size.empty()) {
+      const auto size = BrickSizeByName(b.size);
+      width = size.width;
+      length = size.length;
+    }
+  } catch (const InputError&) {
+  }
+  const double pad_bottom = b.centre_B.z() + 0.001 - kPadReach;
+  Target first;
+  bool have_first = false;
+  for (int quarter = 0; quarter < 2; ++quarter) {
+    if (quarter == 1 && length > kMaxAcrossLength) break;
+    const double side = quarter == 0 ? width : length;
+    const double yaw = std::fmod(b.yaw + quarter * M_PI / 2, M_PI);
+    for (double room : {kOpeningRoom, kTightOpeningRoom}) {
+      Target t{b, side, yaw, std::min(0.08, side + room), true};
+      const auto highest = HighestUnderPads(last_frame_, b.centre_B.head<2>(), yaw, t.opening);
+      t.clear = !highest || *highest < std::max(0.001, pad_bottom);
+      if (t.clear) return t;
+      if (!have_first) first = t, have_first = true;
+    }
+  }
+  return first;  // nothing clear: the plain grasp, marked as obstructed
+}
 
 KitController::KitController(Backend backend, const Chain& chain, CellConfig cell,
                              Perception perception, std::function<void(double)> wait)
@@ -122,6 +188,29 @@ bool KitController::HazardIn(const Frame& f) const {
 bool KitController::InBin(const Eigen::Vector2d& xy) const {
   const Eigen::Vector2d d = (xy - cell_.bin_centre).cwiseAbs();
   return d.x() < cell_.bin_inner_half.x() + 0.005 && d.y() < cell_.bin_inner_half.y() + 0.005;
+}
+
+bool KitController::TouchingStayed(const Target& t, const KitRunOptions& options) {
+  const DetectionResult now = Perceive(options, "check");
+  const CameraModel& c = last_frame_.camera;
+  for (const Eigen::Vector2d& p : t.touching) {
+    bool there = false;
+    for (const Brick& o : now.bricks)
+      there = there || (o.has_pose && o.colour == t.brick.colour &&
+                        (o.centre_B.head<2>() - p).norm() < 0.015);
+    if (there) continue;
+    // Not seen: gone, unless something (the arm) stands between it and the camera.
+    const Eigen::Vector3d top(p.x(), p.y(), kBrickHeight);
+    const auto uv = c.Project(top);
+    if (!uv || last_frame_.depth.empty()) continue;
+    const int u = static_cast<int>(std::lround(uv->x())),
+              v = static_cast<int>(std::lround(uv->y()));
+    if (u < 0 || v < 0 || u >= last_frame_.depth.cols || v >= last_frame_.depth.rows) continue;
+    const double expected = (c.X_BC.inverse() * top).z();
+    if (last_frame_.depth.at<float>(v, u) < expected - 0.02) continue;  // hidden
+    return false;
+  }
+  return true;
 }
 
 Order KitController::CountBin(const DetectionResult& detections) const {
@@ -222,6 +311,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   Eigen::Vector2d last_target(1e9, 1e9);
   int placed = 0;
   bool home_needed = false;
+  bool counted_at_home = false;  // the bin's last count was taken with the arm at home
 
   auto remaining = [&] {
     Order r;
@@ -256,6 +346,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                                   ", expected " + std::to_string(in_bin[c] + n));
     in_bin = counted;
     pending.clear();
+    counted_at_home = !home_needed;
     for (const auto& [c, n] : counted) {
       const int asked = order.count(c) ? order.at(c) : 0;
       if (n > asked)
@@ -324,17 +415,33 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       if ((xy.array() < cell_.fence_min.array()).any() ||
           (xy.array() > cell_.fence_max.array()).any())
         continue;
+      // One brick of the family, as measured: a blob matched to no size, or whose sides are
+      // off its size's (two bricks end to end read as a longer one), may be several bricks
+      // and would put them all in the kit.
+      if (!MeasuredAsOneBrick(b)) continue;
+      // Seen in depth, a brick rests on the table (flat or on its side), not on something
+      // else (a tool, another brick) that it would bring along.
+      if (!last_frame_.depth.empty() && !RestsOnTable(b)) continue;
       bool blocked = false;
       for (const Eigen::Vector2d& g : given_up) blocked = blocked || (g - xy).norm() < 0.01;
       if (blocked) continue;
-      Target t{b, b.width};
-      try {
-        if (!b.size.empty()) t.width = BrickSizeByName(b.size).width;
-      } catch (const InputError&) {
-      }
-      candidates.push_back(t);
+      candidates.push_back(ChooseGrasp(b));
+      for (const Brick& o : seen.bricks)
+        if (&o != &b && o.has_pose && o.colour == b.colour &&
+            (o.centre_B - b.centre_B).head<2>().norm() < 0.5 * (o.length + b.length) + 0.006)
+          candidates.back().touching.push_back(o.centre_B.head<2>());
     }
     if (candidates.empty()) {
+      if (home_needed) {
+        // The arm, up by the bin, can hide much of the table: look again from out of view.
+        MotionOptions mo;
+        mo.cobot = options.cobot;
+        if (!Move(PlanJointMove(chain_, backend_.arm->state().q, Home(), mo), nullptr, &report)
+                 .ok())
+          break;
+        home_needed = false;
+        continue;
+      }
       if (now() - idle_since >= cell_.wait_s) {
         report.stop_reason = "not enough bricks on the table: waited " +
                              std::to_string(cell_.wait_s) + " s for more";
@@ -350,9 +457,13 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                                                       })
                                          ->brick.colour);
     const Eigen::Vector3d tcp = ForwardKinematics(chain_, backend_.arm->state().q).translation();
+    // Bricks with room for the fingers first; among those the strategy decides.
+    const bool any_clear = std::any_of(candidates.begin(), candidates.end(), [&](const Target& t) {
+      return t.clear && ColourRank(t.brick.colour) == best_rank;
+    });
     const Target* target = nullptr;
     for (const Target& t : candidates) {
-      if (ColourRank(t.brick.colour) != best_rank) continue;
+      if (ColourRank(t.brick.colour) != best_rank || (any_clear && !t.clear)) continue;
       if (target == nullptr) {
         target = &t;
         continue;
@@ -372,13 +483,16 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       last_target = xy;
     }
     pick.colour = b.colour;
+    pick.size = b.size;
     pick.attempts = attempts_here;
 
     // Plan: TCP 1 mm above the top face, fingers across the brick.
     phase_start = Clock::now();
     motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
     const Eigen::Vector3d grasp(b.centre_B.x(), b.centre_B.y(), b.centre_B.z() + 0.001);
-    const PickPlan plan = PlanPicks(chain_, backend_.arm->state().q, {{grasp, b.yaw}}, motion);
+    pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
+    const PickPlan plan =
+        PlanPicks(chain_, backend_.arm->state().q, {{grasp, target->yaw}}, motion);
     pick.phases_s["plan"] = Since(phase_start);
     if (!plan.ok()) {
       report.errors.push_back("cannot plan a pick of the " + b.colour + " brick at (" +
@@ -395,14 +509,14 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       throw BackendError(std::string("pick plan has no ") + phase + " move");
     };
     home_needed = true;
+    counted_at_home = false;
 
     // Approach, open to the brick's width plus room for the fingers, descend, grasp.
     double ts = now();
     if (!Move(segment("approach"), nullptr, &report).ok()) break;
     verify_bin(false);  // the arm is away from the bin now
-    const double opening = std::min(0.08, target->width + 0.024);
-    if (std::abs(backend_.gripper->state().width - opening) > 0.002)
-      backend_.gripper->Move(opening, kOpenSpeed);
+    if (std::abs(backend_.gripper->state().width - target->opening) > 0.002)
+      backend_.gripper->Move(target->opening, kOpenSpeed);
     pick.phases_s["approach"] = now() - ts;
     ts = now();
     if (!Move(segment("descend"), nullptr, &report).ok()) break;
@@ -451,6 +565,32 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     pick.phases_s["transfer"] = now() - ts;
     if (tr.status == ExecutionResult::Status::kRejected) break;
     ts = now();
+    // Over the bin the table is in view. A brick that touched this one and has gone too
+    // left with it: the fingers hold a connected shape (L, T) or bricks stuck together, not
+    // one brick of the order. It goes back where it came from and is left there.
+    if (!dropped && !target->touching.empty() && !TouchingStayed(*target, options)) {
+      const std::string where = "(" + std::to_string(xy.x()) + ", " + std::to_string(xy.y()) + ")";
+      const PickPlan back =
+          PlanPicks(chain_, backend_.arm->state().q, {{grasp, target->yaw}}, motion);
+      auto back_segment = [&](const char* phase) -> const JointTrajectory& {
+        for (const TrajectorySegment& seg : back.segments)
+          if (seg.phase == phase) return seg.trajectory;
+        throw BackendError(std::string("put-back plan has no ") + phase + " move");
+      };
+      if (!back.ok() || !Move(back_segment("approach"), nullptr, &report).ok() ||
+          !Move(back_segment("descend"), nullptr, &report).ok())
+        break;
+      backend_.gripper->Move(target->opening, kOpenSpeed);
+      if (!Move(back_segment("lift"), nullptr, &report).ok()) break;
+      given_up.push_back(xy);
+      pick.outcome = "put_back";
+      pick.phases_s["release"] = now() - ts;
+      report.warnings.push_back("the " + b.colour + " object at " + where +
+                                " came up with a touching piece (a connected shape or stuck " +
+                                "bricks): put back, not kitted");
+      report.picks.push_back(pick);
+      continue;
+    }
     // Lower straight down into the slot before letting go: a brick dropped from a few mm
     // lands flat where it was put instead of bouncing into its neighbours. Back up after.
     JointTrajectory lower;
@@ -470,7 +610,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       if (lr.status == ExecutionResult::Status::kRejected) break;
     }
     // Open just enough to let go: the next brick of the same size needs no other opening.
-    backend_.gripper->Move(std::min(0.08, target->width + 0.024), kOpenSpeed);
+    backend_.gripper->Move(target->opening, kOpenSpeed);
     if (low_release) {  // from wherever the lowering ended (it stops on a drop)
       const JointVector q = backend_.arm->state().q;
       JointTrajectory raise;
@@ -494,7 +634,9 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (options.progress != nullptr) {
       std::ostringstream line;
       line << std::fixed << std::setprecision(2) << "pick " << report.picks.size() << ": "
-           << pick.colour << " attempt " << pick.attempts << " " << pick.outcome;
+           << pick.colour << " " << (pick.size.empty() ? "brick" : pick.size) << " at ("
+           << std::setprecision(3) << pick.target_B[0] << ", " << pick.target_B[1]
+           << std::setprecision(2) << ") attempt " << pick.attempts << " " << pick.outcome;
       for (const auto& [phase, t] : pick.phases_s) line << " " << phase << " " << t;
       line << " s | to go: " << Describe(remaining());
       *options.progress << line.str() << "\n" << std::flush;
@@ -506,8 +648,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     MotionOptions mo;
     mo.cobot = options.cobot;
     Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
-    verify_bin(true);
   }
+  if (!counted_at_home) verify_bin(true);
   backend_.gripper->Move(0.08, kOpenSpeed);
 
   report.delivered = in_bin;

@@ -14,6 +14,8 @@ nlohmann::json ToJson(const Report& r) {
     picks.push_back({{"colour", p.colour},
                      {"attempts", p.attempts},
                      {"outcome", p.outcome},
+                     {"size", p.size},
+                     {"target", p.target_B},
                      {"phases_s", p.phases_s},
                      {"cycle_s", p.cycle_s()}});
   nlohmann::json j = {{"order", r.order},

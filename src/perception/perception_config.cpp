@@ -101,7 +101,9 @@ PerceptionConfig DefaultPerceptionConfig() {
   // tolerance around the palette blue.
   c.colours = {
       {"red", {0.706, 0.0, 0.0}, 14.0, 8.0, 0.10, 0.5, 8.0},
-      {"blue", {0.0, 0.296, 0.651}, 13.0, 6.0, 0.10, 0.45, 12.0},
+      // Dark pixels must be clearly coloured to be blue: the palette's black is a blue-grey
+      // (14 deg of chroma, hue -157) and a black brick renders at about 12 deg.
+      {"blue", {0.0, 0.296, 0.651}, 13.0, 6.0, 0.10, 0.45, 22.0},
   };
   c.family = FamilyPreset("lego");
   return c;

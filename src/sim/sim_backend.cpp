@@ -55,6 +55,9 @@ class SimArm : public Arm {
     // Trajectory time advances at rate 1, or falls to 0 over kStopTime after a stop request
     // (a controlled deceleration along the path, like the robot's protective stop).
     constexpr double kStopTime = 0.25;
+    // A move is over when the joints are this slow (rad/s, norm): the TCP then creeps at
+    // under a centimetre per second, within half a millimetre of the last command.
+    constexpr double kSettledSpeed = 0.01;
     double tau = 0, rate = 1;
     bool stopping = false;
     auto sample = [&](double t, JointVector* q, JointVector* dq, JointVector* ddq) {
@@ -84,7 +87,7 @@ class SimArm : public Arm {
       if (stopping && rate <= 0) break;
     }
     // Come to rest at the last command.
-    for (int k = 0; k < static_cast<int>(0.3 / h) && cell_.MeasuredDq().norm() > 1e-3; ++k)
+    for (int k = 0; k < static_cast<int>(0.3 / h) && cell_.MeasuredDq().norm() > kSettledSpeed; ++k)
       cell_.StepTowards(q, JointVector::Zero(), JointVector::Zero());
     result.status =
         stopping ? ExecutionResult::Status::kStopped : ExecutionResult::Status::kCompleted;
@@ -160,18 +163,28 @@ class SimGripper : public Gripper {
   }
 
   // Moves the width target at `speed`, then waits until the fingers stop (at most 0.5 s more).
+  // Fingers that stall on an object short of the target end the ramp early, as the hand's own
+  // grasp does: it returns once the fingers are stopped by the object.
   void Ramp(double target, double speed) {
     const double h = cell_.world_.model()->opt.timestep;
+    const int stall_steps = static_cast<int>(0.02 / h);
+    // Finger speed below which the fingers count as stopped (m/s): pads pressed on a brick
+    // still tremble at a few mm/s.
+    constexpr double kStopped = 0.01;
     double w = cell_.GripperWidth();
-    while (std::abs(w - target) > 1e-9) {
+    int stalled = 0;
+    while (std::abs(w - target) > 1e-9 && stalled < stall_steps) {
       w += std::clamp(target - w, -speed * h, speed * h);
       cell_.world_.SetGripperTarget(w);
       cell_.Wait(h);
+      const bool blocked =
+          std::abs(cell_.GripperWidth() - w) > 0.003 && std::abs(cell_.GripperSpeed()) < kStopped;
+      stalled = blocked ? stalled + 1 : 0;
     }
     int still = 0;
     for (int k = 0; k < static_cast<int>(0.5 / h) && still < static_cast<int>(0.03 / h); ++k) {
       cell_.Wait(h);
-      still = std::abs(cell_.GripperSpeed()) < 2e-3 ? still + 1 : 0;
+      still = std::abs(cell_.GripperSpeed()) < kStopped ? still + 1 : 0;
     }
   }
 

@@ -72,6 +72,17 @@ TEST(Kitting, Demo2ShapesFillsTheBinWithExactlyTheOrder) {
   EXPECT_EQ(r.report.limit_violations, 0);
 }
 
+TEST(Kitting, Demo3ClutterKitsOnlyRealBricksOfTheOrder) {
+  // Touching bricks, near colours, cylinders, a tool and L/T shapes: the kit is exactly the
+  // order by the simulator's truth, and what the controller says it delivered is true.
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Kit("demo3_clutter", 27, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_EQ(r.report.delivered, order);
+  EXPECT_EQ(r.report.limit_violations, 0);
+}
+
 TEST(Kitting, Demo4CobotWaitsForThePersonsBricks) {
   // The table starts with at most two of each colour; the rest are dropped by a person.
   const Order order = {{"red", 3}, {"blue", 3}};

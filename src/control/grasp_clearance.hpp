@@ -1,0 +1,31 @@
+// Room for the fingers of a top-down grasp, seen in the camera's depth image.
+//
+// The Franka Hand's pads are 18 mm along the grasped brick's side, 10 mm thick and reach 9 mm
+// below the TCP; a grasp opens them `opening` apart and lowers them to about 8 mm below the
+// brick's top, i.e. a couple of millimetres above the table. Anything standing higher than
+// that where a pad comes down (a neighbour in a cluster, a tool, a cylinder) is hit by the
+// finger and the grasp misses or shoves the cluster. This looks before the arm goes.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+
+#include "brickkit/frame.hpp"
+
+namespace brickkit {
+
+struct FingerFootprint {
+  double pad_length = 0.018;    // m, along the grasped side
+  double pad_thickness = 0.010;  // m, in the closing direction
+  double margin = 0.002;         // m, added around each pad (the pose's error)
+};
+
+// The height in B of the highest surface that the depth image shows under either pad of a
+// grasp centred at `centre` (x, y in B) whose fingers close along the direction yaw + pi/2,
+// opened `opening` apart. The table top is z = 0. nullopt when the frame has no depth or no
+// part of a pad is in the image.
+std::optional<double> HighestUnderPads(const Frame& frame, const Eigen::Vector2d& centre,
+                                       double yaw, double opening,
+                                       const FingerFootprint& pads = {});
+
+}  // namespace brickkit
