@@ -56,6 +56,13 @@ class KitController {
   CellConfig cell_;
   Perception perception_;
   std::function<void(double)> wait_;
+  // Where each brick of this run was let go in the bin, and its top face's area (m^2).
+  struct Released {
+    Eigen::Vector2d slot;
+    std::string colour;
+    double area = 0;
+  };
+  std::vector<Released> released_;
   Frame last_frame_;
   int frame_index_ = 0;
   bool cobot_ = false;

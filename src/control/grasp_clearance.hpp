@@ -15,7 +15,7 @@
 namespace brickkit {
 
 struct FingerFootprint {
-  double pad_length = 0.018;    // m, along the grasped side
+  double pad_length = 0.018;     // m, along the grasped side
   double pad_thickness = 0.010;  // m, in the closing direction
   double margin = 0.002;         // m, added around each pad (the pose's error)
 };

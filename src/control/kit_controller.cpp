@@ -86,12 +86,16 @@ bool RestsOnTable(const Brick& b) {
   return false;
 }
 
-// Where in the bin the k-th brick is released: a 2 x 3 grid of slots, so that bricks do not
-// pile up where perception could not count them.
+// Where in the bin the k-th brick is released: a 3 x 4 grid of slots (bricks lie along x,
+// the fingers close along y), so that bricks do not pile up where perception could not count
+// them. The first six are the grid's black squares, none beside another; the next six come
+// down between them. Past twelve, the grid is used again.
 Eigen::Vector2d BinSlot(const CellConfig& c, int k) {
-  const double sx = 0.45 * c.bin_inner_half.x(), sy = 0.55 * c.bin_inner_half.y();
-  const int i = k % 6;
-  return c.bin_centre + Eigen::Vector2d((i % 2 == 0 ? -sx : sx), (i / 2 - 1) * sy);
+  const double sx = 0.64 * c.bin_inner_half.x(), sy = 0.62 * c.bin_inner_half.y();
+  const int i = k % 12;
+  const int row = (i % 6) / 2;                         // along x: 0, 1, 2
+  const int column = 2 * (i % 2) + (row + i / 6) % 2;  // along y: 0 .. 3
+  return c.bin_centre + Eigen::Vector2d((row - 1) * sx, (column - 1.5) * sy / 1.5);
 }
 
 }  // namespace
@@ -223,14 +227,18 @@ Order KitController::CountBin(const DetectionResult& detections) const {
   struct Blob {
     std::string colour;
     Eigen::Vector2d xy;
+    double area = 0;  // m^2 seen of it from above
   };
+  const CameraModel& cam = last_frame_.camera;
   std::vector<Blob> blobs;
   for (const Brick& b : detections.bricks)
     if (b.has_pose && InBin(b.centre_B.head<2>()))
-      blobs.push_back({b.colour, b.centre_B.head<2>()});
+      blobs.push_back({b.colour, b.centre_B.head<2>(), b.length * b.width});
   for (const Rejection& r : detections.rejected) {
-    const auto p = last_frame_.camera.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
-    if (p && InBin(p->head<2>())) blobs.push_back({r.colour, p->head<2>()});
+    const auto p = cam.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
+    if (!p || !InBin(p->head<2>())) continue;
+    const double d = (cam.X_BC.inverse() * *p).z();  // a pixel there is d/fx wide
+    blobs.push_back({r.colour, p->head<2>(), r.area_px * (d / cam.fx) * (d / cam.fy)});
   }
   // Single-link groups per colour: a blob joins every group it is near (merging them).
   std::vector<int> group(blobs.size());
@@ -242,10 +250,33 @@ Order KitController::CountBin(const DetectionResult& detections) const {
         for (int& g : group)
           if (g == from) g = to;
       }
-  std::map<int, std::string> groups;
-  for (size_t i = 0; i < blobs.size(); ++i) groups[group[i]] = blobs[i].colour;
+  struct Group {
+    std::string colour;
+    Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+    double area = 0;
+  };
+  std::map<int, Group> groups;
+  for (size_t i = 0; i < blobs.size(); ++i) {
+    Group& g = groups[group[i]];
+    g.colour = blobs[i].colour;
+    g.xy = blobs[i].xy;
+    g.area += blobs[i].area;
+  }
+  // A group seen much larger than the brick released at its slot is more than one brick
+  // (two that came up together land as one blob): each brick's worth of area counts.
+  constexpr double kSecondBrick = 1.6;  // area ratio; a tilted brick shows up to ~1.3x
   Order found;
-  for (const auto& [g, colour] : groups) ++found[colour];
+  for (const auto& [id, g] : groups) {
+    int n = 1;
+    const Released* nearest = nullptr;
+    for (const Released& r : released_)
+      if (r.colour == g.colour && (r.slot - g.xy).norm() < 0.04 &&
+          (!nearest || (r.slot - g.xy).norm() < (nearest->slot - g.xy).norm()))
+        nearest = &r;
+    if (nearest && nearest->area > 0 && g.area > kSecondBrick * nearest->area)
+      n = std::max(2, static_cast<int>(std::lround(g.area / nearest->area)));
+    found[g.colour] += n;
+  }
   return found;
 }
 
@@ -293,6 +324,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   cobot_ = options.cobot;
   Report report;
   report.order = order;
+  released_.clear();
   const double t0 = backend_.arm->state().time_s;
   auto now = [&] { return backend_.arm->state().time_s; };
 
@@ -626,6 +658,10 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       continue;
     }
     pick.phases_s["release"] = now() - ts;
+    released_.push_back({motion.bin_B.head<2>(), b.colour, b.size.empty() ? 0.0 : [&] {
+                           const auto size = BrickSizeByName(b.size);
+                           return size.length * size.width;
+                         }()});
     ++placed;
     ++pending[b.colour];
     pick.outcome = "placed";

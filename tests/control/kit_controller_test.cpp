@@ -76,11 +76,20 @@ TEST(Kitting, Demo3ClutterKitsOnlyRealBricksOfTheOrder) {
   // Touching bricks, near colours, cylinders, a tool and L/T shapes: the kit is exactly the
   // order by the simulator's truth, and what the controller says it delivered is true.
   const Order order = {{"red", 2}, {"blue", 2}};
-  const KitRun r = Kit("demo3_clutter", 27, order);
+  const KitRun r = Kit("demo3_clutter", 28, order);
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
   EXPECT_EQ(r.bin_truth, order);
   EXPECT_EQ(r.report.delivered, order);
   EXPECT_EQ(r.report.limit_violations, 0);
+}
+
+TEST(Kitting, ATenBrickKitGetsASlotPerBrick) {
+  // Ten bricks in twelve slots: none is let go on top of another, so the count holds.
+  const Order order = {{"red", 5}, {"blue", 5}};
+  const KitRun r = Kit("kit10", 2, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_EQ(r.report.delivered, order);
 }
 
 TEST(Kitting, Demo4CobotWaitsForThePersonsBricks) {
