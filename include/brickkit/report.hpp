@@ -21,7 +21,9 @@ struct PickRecord {
   std::array<double, 3> target_B{};  // m, the grasp point in the base frame
   // perceive and plan: computing time (wall, s); the motion phases: backend clock (s).
   std::map<std::string, double> phases_s;
-  double cycle_s() const;
+  // s on the backend's clock, from the pick's first image to the end of its release (or of the
+  // attempt): in simulation, computing takes no sim time; on the arm, it is all real time.
+  double cycle_s = 0;
 };
 
 struct Report {

@@ -129,7 +129,7 @@ KitController::Target KitController::ChooseGrasp(const Brick& b) const {
     const double side = quarter == 0 ? width : length;
     const double yaw = std::fmod(b.yaw + quarter * M_PI / 2, M_PI);
     for (double room : {kOpeningRoom, kTightOpeningRoom}) {
-      Target t{b, side, yaw, std::min(0.08, side + room), true};
+      Target t{b, side, yaw, std::min(0.08, side + room), true, {}};
       const auto highest = HighestUnderPads(last_frame_, b.centre_B.head<2>(), yaw, t.opening);
       t.clear = !highest || *highest < std::max(0.001, pad_bottom);
       if (t.clear) return t;
@@ -412,6 +412,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       continue;
     }
     PickRecord pick;
+    const double pick_start = now();
     auto phase_start = Clock::now();
     const DetectionResult seen = Perceive(options, "perceive");
     pick.phases_s["perceive"] = Since(phase_start);
@@ -532,6 +533,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                               "): " + plan.failure);
       given_up.push_back(xy);
       pick.outcome = "unreachable";
+      pick.cycle_s = now() - pick_start;
       report.picks.push_back(pick);
       continue;
     }
@@ -573,6 +575,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                                 std::to_string(xy.x()) + ", " + std::to_string(xy.y()) +
                                 ") after " + std::to_string(attempts_here) + " attempts");
       }
+      pick.cycle_s = now() - pick_start;
       report.picks.push_back(pick);
       continue;
     }
@@ -581,6 +584,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (!backend_.gripper->state().is_grasped) {
       backend_.gripper->Move(0.08, kOpenSpeed);
       pick.outcome = "slipped";
+      pick.cycle_s = now() - pick_start;
       report.picks.push_back(pick);
       continue;
     }
@@ -620,6 +624,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       report.warnings.push_back("the " + b.colour + " object at " + where +
                                 " came up with a touching piece (a connected shape or stuck " +
                                 "bricks): put back, not kitted");
+      pick.cycle_s = now() - pick_start;
       report.picks.push_back(pick);
       continue;
     }
@@ -654,6 +659,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (dropped) {
       pick.outcome = "dropped";
       pick.phases_s["release"] = now() - ts;
+      pick.cycle_s = now() - pick_start;
       report.picks.push_back(pick);
       continue;
     }
@@ -666,6 +672,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     ++pending[b.colour];
     pick.outcome = "placed";
     idle_since = now();
+    pick.cycle_s = now() - pick_start;
     report.picks.push_back(pick);
     if (options.progress != nullptr) {
       std::ostringstream line;
@@ -700,7 +707,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   double cycles = 0;
   int n = 0;
   for (const PickRecord& p : report.picks)
-    if (p.outcome == "placed") cycles += p.cycle_s(), ++n;
+    if (p.outcome == "placed") cycles += p.cycle_s, ++n;
   report.mean_cycle_s = n ? cycles / n : 0;
   return report;
 }

@@ -2,12 +2,6 @@
 
 namespace brickkit {
 
-double PickRecord::cycle_s() const {
-  double s = 0;
-  for (const auto& [phase, t] : phases_s) s += t;
-  return s;
-}
-
 nlohmann::json ToJson(const Report& r) {
   nlohmann::json picks = nlohmann::json::array();
   for (const PickRecord& p : r.picks)
@@ -17,7 +11,7 @@ nlohmann::json ToJson(const Report& r) {
                      {"size", p.size},
                      {"target", p.target_B},
                      {"phases_s", p.phases_s},
-                     {"cycle_s", p.cycle_s()}});
+                     {"cycle_s", p.cycle_s}});
   nlohmann::json j = {{"order", r.order},
                       {"fulfilled", r.fulfilled},
                       {"delivered", r.delivered},
