@@ -20,6 +20,8 @@ constexpr Subcommand kSubcommands[] = {
     {"detect", brickkit::cli::DetectMain, "find bricks in an image: JSON on stdout"},
     {"campaign", brickkit::cli::CampaignMain,
      "many seeded kits in parallel, with faults: trials, summary, HTML report"},
+    {"calibrate", brickkit::cli::CalibrateMain,
+     "camera intrinsics and pose X_BC from images of a ChArUco board"},
 };
 
 int Usage(std::ostream& out) {

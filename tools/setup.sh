@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git
-  libmujoco-dev libeigen3-dev libopencv-dev libosmesa6-dev
+  libmujoco-dev libeigen3-dev libopencv-dev libopencv-contrib-dev libosmesa6-dev
   liburdfdom-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libqhull-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev

@@ -3,7 +3,7 @@
 // const description; GenerateWorld (world.hpp) turns it and a seed into one concrete world.
 #pragma once
 
-#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <string>
 #include <vector>
@@ -88,6 +88,15 @@ struct BrickEvent {  // a person drops a brick onto the table at a given time
   int line = 0;
 };
 
+// A ChArUco board for `brickkit calibrate` (scenes/calibration.yaml): one pose per view, the
+// board's printed face centred at each (x along its columns, z out of the face), in B.
+struct CalibrationSpec {
+  std::string board;                     // board file (see charuco_board.hpp); empty: none
+  std::vector<Eigen::Isometry3d> poses;  // X_BF of the face in each view
+  double thickness = 0.004;              // of the board, m
+  int line = 0;
+};
+
 struct SceneSpec {
   std::string file;  // where it was read from
   std::string name;
@@ -107,6 +116,7 @@ struct SceneSpec {
   ClusterSpec clusters;
   DistractorSpec distractors;
   std::vector<BrickEvent> events;
+  CalibrationSpec calibration;
 };
 
 // Reads and validates a scene file. Throws InputError "file:line: ..." on a syntax error, an

@@ -63,6 +63,10 @@ class SimWorld {
   // Puts a brick at rest at `position` (centre, in B) with `yaw` (sim-only: faults, tests).
   void MoveBrick(int id, const Eigen::Vector3d& position, double yaw);
 
+  // Moves the calibration board's face to X_BF (scene.calibration); throws BackendError when
+  // the scene has no board.
+  void SetBoardPose(const Eigen::Isometry3d& X_BF);
+
   int camera_id() const { return camera_id_; }
   CameraModel camera() const;  // intrinsics and X_BC of the overhead camera (the true pose)
 
@@ -88,6 +92,7 @@ class SimWorld {
   std::array<int, 7> arm_qpos_{}, arm_actuator_{};
   int gripper_actuator_ = -1, finger_qpos_[2] = {-1, -1};
   int camera_id_ = -1;
+  int board_mocap_ = -1;
 };
 
 }  // namespace brickkit

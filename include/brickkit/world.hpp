@@ -72,6 +72,9 @@ struct World {
 // (too many bricks for the region at the required spacing).
 World GenerateWorld(const SceneSpec& spec, uint64_t seed);
 
+// The file name under which the simulator gives MuJoCo the calibration board's image.
+inline constexpr const char* kBoardTextureFile = "charuco_board.png";
+
 // The MJCF of a world. The arm is `<include file="panda.xml"/>`: the simulator provides that
 // file through MuJoCo's virtual file system.
 std::string WorldToMjcf(const World& world);

@@ -9,5 +9,6 @@ int RenderMain(int argc, char** argv);
 int RunMain(int argc, char** argv);
 int DetectMain(int argc, char** argv);
 int CampaignMain(int argc, char** argv);
+int CalibrateMain(int argc, char** argv);
 
 }  // namespace brickkit::cli

@@ -1,11 +1,12 @@
 // brickkit render --scene FILE [--seed S] --out IMAGE.png [--depth FILE] [--truth FILE.json]
-//                 [--camera-out CAMERA.yaml]
+//                 [--camera-out CAMERA.yaml] [--board-views DIR]
 #include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 
+#include "brickkit/calibration.hpp"
 #include "brickkit/offscreen_renderer.hpp"
 #include "brickkit/scene.hpp"
 #include "brickkit/sim_world.hpp"
@@ -48,13 +49,16 @@ void EncodeDepth(const cv::Mat& depth, const std::string& path, const std::strin
 
 int RenderMain(int argc, char** argv) {
   CLI::App app{"Render a seeded scene from the overhead camera.", "render"};
-  std::string scene_file, seed_text = "0", out, depth_out, truth_out, camera_out;
+  std::string scene_file, seed_text = "0", out, depth_out, truth_out, camera_out, views_dir;
   app.add_option("--scene", scene_file, "scene file (YAML)")->required();
   app.add_option("--seed", seed_text, "random seed (whole number)");
   app.add_option("--out", out, "colour image (.png)")->required();
   app.add_option("--depth", depth_out, "depth image: .png (uint16, 0.1 mm) or .tiff (float32, m)");
   app.add_option("--truth", truth_out, "ground truth (.json)");
   app.add_option("--camera-out", camera_out, "camera file for detect --camera (.yaml)");
+  app.add_option("--board-views", views_dir,
+                 "folder for one image per calibration board pose and views.yaml (a scene "
+                 "with a calibration section)");
 
   return RunCommand(app, argc, argv, [&] {
     const uint64_t seed = ParseSeed(seed_text, "--seed");
@@ -71,6 +75,11 @@ int RenderMain(int argc, char** argv) {
 
     const auto t0 = std::chrono::steady_clock::now();
     const SceneSpec spec = LoadSceneSpec(scene_file);
+    if (!views_dir.empty()) {
+      ThrowUnless(!spec.calibration.board.empty(),
+                  "--board-views: " + scene_file + " has no calibration section (board, poses)");
+      std::filesystem::create_directories(views_dir);
+    }
     SimWorld sim(GenerateWorld(spec, seed));
     sim.Settle();
     OffscreenRenderer renderer(sim.model(), spec.camera.width, spec.camera.height);
@@ -96,6 +105,27 @@ int RenderMain(int argc, char** argv) {
     if (!camera_out.empty()) {
       pending.push_back(std::make_unique<PendingFile>(camera_out));
       SaveCameraModel(sim.camera(), pending.back()->temp_path());
+    }
+    if (!views_dir.empty()) {
+      // One image per board pose, the camera and the lights as they are, each with its noise.
+      std::vector<std::string> images;
+      std::vector<Eigen::Isometry3d> X_BW;
+      const BoardSpec board = LoadBoardSpec(spec.calibration.board);
+      for (size_t k = 0; k < spec.calibration.poses.size(); ++k) {
+        sim.SetBoardPose(spec.calibration.poses[k]);
+        cv::Mat view;
+        renderer.Render(sim.model(), sim.data(), sim.camera_id(), &view);
+        AddImageNoise(view, sim.world().noise_sigma, (seed ^ 0xca1b0a4dULL) + k);
+        char name[32];
+        std::snprintf(name, sizeof(name), "view_%02zu.png", k);
+        images.push_back(name);
+        X_BW.push_back(BoardFrameFromFace(board, spec.calibration.poses[k]));
+        const std::string file = views_dir + "/" + name;
+        pending.push_back(std::make_unique<PendingFile>(file));
+        ThrowUnless(cv::imwrite(pending.back()->temp_path(), view), file + ": cannot write");
+      }
+      pending.push_back(std::make_unique<PendingFile>(views_dir + "/views.yaml"));
+      SaveCalibrationViews(pending.back()->temp_path(), images, X_BW);
     }
     for (auto& p : pending) p->Commit();
 

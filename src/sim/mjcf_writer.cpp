@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "brickkit/camera_model.hpp"
+#include "brickkit/charuco_board.hpp"
 #include "brickkit/colour.hpp"
 #include "brickkit/world.hpp"
 
@@ -76,6 +77,10 @@ std::string WorldToMjcf(const World& w) {
     << "    <material name=\"mat_skin\" rgba=\"0.80 0.62 0.50 1\" specular=\"0.1\"/>\n"
     << "    <material name=\"mat_sleeve\" rgba=\"0.30 0.30 0.33 1\" specular=\"0.05\"/>\n"
     << "    <material name=\"mat_floor\" rgba=\"0.45 0.45 0.45 1\"/>\n";
+  if (!s.calibration.board.empty())  // the board's image comes from the VFS (SimWorld)
+    x << "    <texture name=\"charuco\" type=\"2d\" file=\"" << kBoardTextureFile << "\"/>\n"
+      << "    <material name=\"mat_charuco\" texture=\"charuco\" specular=\"0.05\" "
+         "shininess=\"0.1\"/>\n";
   x << "  </asset>\n";
 
   x << "  <default>\n"
@@ -210,6 +215,23 @@ std::string WorldToMjcf(const World& w) {
         << "\" material=\"mat_" << d.colour << "\"/>\n";
     }
     x << "    </body>\n";
+  }
+
+  // The calibration board: a mocap body at the face's centre, at the first view's pose (the
+  // simulator moves it to the others). The texture's columns run along x and its rows along
+  // -y of the body, on the top face (checked by the calibration tests).
+  if (!s.calibration.board.empty()) {
+    const BoardSpec board = LoadBoardSpec(s.calibration.board);
+    const Eigen::Isometry3d& X_BF = s.calibration.poses.at(0);
+    const Eigen::Quaterniond q(X_BF.linear());
+    const double t = s.calibration.thickness;
+    x << "    <body name=\"calibration_board\" mocap=\"true\" pos=\"" << Vec(X_BF.translation())
+      << "\" quat=\"" << Num(q.w()) << " " << Num(q.x()) << " " << Num(q.y()) << " " << Num(q.z())
+      << "\">\n"
+      << "      <geom name=\"calibration_board\" type=\"box\" class=\"visual_only\" size=\""
+      << Vec({0.5 * board.width(), 0.5 * board.height(), 0.5 * t}) << "\" pos=\"0 0 "
+      << Num(-0.5 * t) << "\" material=\"mat_charuco\"/>\n"
+      << "    </body>\n";
   }
 
   // The forearm is a mocap body: the simulator can move it in and out of the cell.

@@ -1,8 +1,11 @@
 #include "brickkit/scene.hpp"
 
 #include "brickkit/brick_family.hpp"
+#include "brickkit/calibration.hpp"
+#include "brickkit/charuco_board.hpp"
 #include "brickkit/colour.hpp"
 #include "brickkit/errors.hpp"
+#include "brickkit/paths.hpp"
 #include "core/yaml_reader.hpp"
 
 namespace brickkit {
@@ -208,12 +211,34 @@ void ReadEvents(const YamlField& f, SceneSpec& s) {
   }
 }
 
+void ReadCalibration(const YamlField& f, CalibrationSpec& c) {
+  if (!f.defined()) return;
+  f.ExpectMap({"board", "poses", "thickness"});
+  c.line = f.line();
+  const std::string board = f.RequireField("board").AsString();
+  c.board = board.starts_with('/') ? board : ProjectPath(board);
+  try {
+    LoadBoardSpec(c.board);
+  } catch (const InputError& e) {
+    f["board"].Fail(e.what());
+  }
+  c.thickness = f.Get("thickness", c.thickness);
+  Positive(f["thickness"], c.thickness);
+  for (const YamlField& item : f.RequireField("poses").Items()) {
+    item.ExpectMap({"xyz", "rpy_deg"});
+    c.poses.push_back(PoseFromXyzRpy(
+        Vec3(item.RequireField("xyz")),
+        item["rpy_deg"].defined() ? Vec3(item["rpy_deg"]) : Eigen::Vector3d::Zero()));
+  }
+  if (c.poses.empty()) f["poses"].Fail("needs at least one pose");
+}
+
 }  // namespace
 
 SceneSpec LoadSceneSpec(const std::string& path) {
   const YamlField root = YamlField::LoadFile(path);
   root.ExpectMap({"name", "family", "physics", "table", "robot", "bin", "camera", "lights",
-                  "shadows", "bricks", "distractors", "events"});
+                  "shadows", "bricks", "distractors", "events", "calibration"});
   SceneSpec s;
   s.file = path;
   s.name = root.GetString("name", "scene");
@@ -234,6 +259,7 @@ SceneSpec LoadSceneSpec(const std::string& path) {
   ReadBricks(root["bricks"], s);
   ReadDistractors(root["distractors"], s.distractors);
   ReadEvents(root["events"], s);
+  ReadCalibration(root["calibration"], s.calibration);
 
   // The placement region must lie on the table, clear of the bin.
   const YamlField region =

@@ -5,6 +5,9 @@
 #include <mutex>
 #include <sstream>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "brickkit/charuco_board.hpp"
 #include "brickkit/errors.hpp"
 #include "brickkit/panda.hpp"
 #include "brickkit/paths.hpp"
@@ -71,8 +74,15 @@ ModelPtr CompileMjcf(const std::string& name, const std::string& xml,
 
 SimWorld::SimWorld(World world) : world_(std::move(world)) {
   mjcf_ = WorldToMjcf(world_);
-  const std::string panda = ReadTextFile(ProjectPath(world_.scene.robot.model));
-  model_ = CompileMjcf("scene.xml", mjcf_, {{"panda.xml", panda}}, &warnings_);
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"panda.xml", ReadTextFile(ProjectPath(world_.scene.robot.model))}};
+  if (!world_.scene.calibration.board.empty()) {
+    // The board as printed, at 0.25 mm a pixel, as a PNG texture.
+    std::vector<unsigned char> png;
+    cv::imencode(".png", DrawBoard(LoadBoardSpec(world_.scene.calibration.board), 4000), png);
+    files.emplace_back(kBoardTextureFile, std::string(png.begin(), png.end()));
+  }
+  model_ = CompileMjcf("scene.xml", mjcf_, files, &warnings_);
   data_ = mj_makeData(model_.get());
   const mjModel* m = model_.get();
 
@@ -96,6 +106,8 @@ SimWorld::SimWorld(World world) : world_(std::move(world)) {
     finger_qpos_[i] =
         m->jnt_qposadr[RequireId(m, mjOBJ_JOINT, "panda_finger_joint" + std::to_string(i + 1))];
   camera_id_ = RequireId(m, mjOBJ_CAMERA, "overhead");
+  if (!world_.scene.calibration.board.empty())
+    board_mocap_ = m->body_mocapid[RequireId(m, mjOBJ_BODY, "calibration_board")];
 
   std::array<double, 7> q;
   const std::vector<double>& posture = world_.scene.robot.q;
@@ -153,6 +165,15 @@ void SimWorld::ApplyDueDrops() {
     for (int k = 0; k < 6; ++k) data_->qvel[brick_dof_[i] + k] = 0;
     dropped_[i] = true;
   }
+}
+
+void SimWorld::SetBoardPose(const Eigen::Isometry3d& X_BF) {
+  if (board_mocap_ < 0) throw BackendError("the scene has no calibration board");
+  const Eigen::Quaterniond q(X_BF.linear());
+  for (int i = 0; i < 3; ++i) data_->mocap_pos[3 * board_mocap_ + i] = X_BF.translation()[i];
+  const double wxyz[4] = {q.w(), q.x(), q.y(), q.z()};
+  for (int i = 0; i < 4; ++i) data_->mocap_quat[4 * board_mocap_ + i] = wxyz[i];
+  mj_forward(model_.get(), data_);
 }
 
 bool SimWorld::dropped(int id) const { return dropped_[id]; }
