@@ -20,9 +20,11 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-// Runs the brickkit binary with the given arguments (a shell-quoted string).
-inline CommandResult RunBrickkit(const std::string& args) {
-  const std::string command = std::string(BRICKKIT_BINARY) + " " + args + " 2>&1";
+// Runs the brickkit binary with the given arguments (a shell-quoted string), the environment
+// changed by `env` if given (e.g. "DISPLAY=:3" or "env -u DISPLAY").
+inline CommandResult RunBrickkit(const std::string& args, const std::string& env = "") {
+  const std::string command =
+      (env.empty() ? "" : env + " ") + std::string(BRICKKIT_BINARY) + " " + args + " 2>&1";
   CommandResult r;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return r;

@@ -51,6 +51,7 @@ class SimCell {
 
   // Called after every physics step (video recording).
   void set_step_observer(std::function<void()> observer) { observer_ = std::move(observer); }
+  const std::function<void()>& step_observer() const { return observer_; }
 
   // Frames captured so far (seeds the image noise of each frame).
   uint64_t frames_captured() const { return frames_; }

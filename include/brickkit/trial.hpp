@@ -36,6 +36,10 @@ struct TrialSpec {
   // the report is final.
   std::function<void(SimCell&)> on_start;
   std::function<void()> on_finish;
+  // If set: called with every frame the controller captures and what perception (the
+  // controller's configuration) finds in it (e.g. for a live viewer). Detection runs once more
+  // for it; the controller's own result is not touched.
+  std::function<void(const Frame&, const DetectionResult&)> on_detection;
 };
 
 struct TrialResult {

@@ -1,7 +1,7 @@
 // brickkit run --scene FILE [--red N] [--blue M] [--want COLOUR=N]... [--order FILE]
 //              [--seed S] [--backend sim|franka] [--speed full|cobot] [--report FILE.json]
 //              [--video FILE.mp4] [--frames DIR] [--faults SPEC] [--wait SECONDS]
-//              [--strategy leftmost|nearest] [--cell FILE]
+//              [--strategy leftmost|nearest] [--cell FILE] [--view [--view-screenshot FILE.png]]
 #include <unistd.h>
 
 #include <chrono>
@@ -19,7 +19,9 @@
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "cli/video_recorder.hpp"
+#include "cli/viewer.hpp"
 #include "core/atomic_file.hpp"
+#include "perception/output.hpp"
 
 namespace brickkit::cli {
 
@@ -38,7 +40,8 @@ int RunMain(int argc, char** argv) {
   std::string scene_file, order_file, seed_text = "0", backend = "sim", speed = "full";
   std::string report_file, video_file, frames_dir, faults_text, wait_text, strategy;
   std::string cell_file = ProjectPath("config/cell.yaml");
-  std::string red_text, blue_text;
+  std::string red_text, blue_text, screenshot_file;
+  bool view = false;
   std::vector<std::string> wants;
   app.add_option("--scene", scene_file, "scene file: the cell's layout (and the sim world)")
       ->required();
@@ -56,6 +59,9 @@ int RunMain(int argc, char** argv) {
   app.add_option("--wait", wait_text, "seconds to wait for a person to add bricks");
   app.add_option("--strategy", strategy, "leftmost (default) or nearest");
   app.add_option("--cell", cell_file, "cell limits and behaviour (YAML)");
+  app.add_flag("--view", view, "watch the run in a window (MuJoCo view and the camera's image)");
+  app.add_option("--view-screenshot", screenshot_file,
+                 "save the window's last frame (.png) when the run ends (with --view)");
 
   return RunCommand(app, argc, argv, [&]() -> int {
     // Everything is validated before anything moves.
@@ -113,6 +119,18 @@ int RunMain(int argc, char** argv) {
       ThrowUnless(std::filesystem::is_directory(parent),
                   *out + ": folder " + parent.string() + " does not exist");
     }
+    if (!screenshot_file.empty()) {
+      ThrowUnless(view, "--view-screenshot: needs --view");
+      ThrowUnless(std::filesystem::path(screenshot_file).extension() == ".png",
+                  "--view-screenshot " + screenshot_file + ": must be a .png file");
+      const auto parent = std::filesystem::absolute(screenshot_file).parent_path();
+      ThrowUnless(std::filesystem::is_directory(parent),
+                  screenshot_file + ": folder " + parent.string() + " does not exist");
+    }
+    if (view) {
+      ThrowUnless(backend == "sim", "--view: the viewer watches the simulated cell only");
+      CheckViewerAvailable();
+    }
     if (!frames_dir.empty()) std::filesystem::create_directories(frames_dir);
 
     const Chain chain = Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"));
@@ -147,13 +165,24 @@ int RunMain(int argc, char** argv) {
     trial.frames_dir = frames_dir;
     trial.progress = &std::cerr;
     std::unique_ptr<VideoRecorder> video;
+    std::unique_ptr<Viewer> viewer;
+    if (view)
+      trial.on_detection = [&](const Frame& frame, const DetectionResult& detections) {
+        cv::Mat drawn = frame.bgr.clone();
+        perception::Annotate(drawn, detections);
+        if (viewer) viewer->ShowImage(drawn);
+      };
     trial.on_start = [&](SimCell& cell_sim) {
       if (!video_file.empty()) video = std::make_unique<VideoRecorder>(cell_sim, video_file);
+      if (view) viewer = std::make_unique<Viewer>(cell_sim, Viewer::Options{20, screenshot_file});
       std::cerr << "run: " << Describe(order) << " from " << scene_spec.name << " seed " << seed
                 << " (" << speed << " speed, " << cell.strategy << ")\n";
     };
     trial.on_finish = [&] {
-      // Done while the simulated cell still exists: the recorder watches its steps.
+      // Done while the simulated cell still exists: the recorder watches its steps. The
+      // viewer came after the recorder, so it goes first.
+      if (viewer) viewer->Finish();
+      viewer.reset();
       if (video) video->Finish();
       video.reset();
     };
@@ -172,6 +201,7 @@ int RunMain(int argc, char** argv) {
     if (!report_file.empty()) std::cerr << "  report: " << report_file << "\n";
     if (!video_file.empty()) std::cerr << "  video: " << video_file << "\n";
     if (!frames_dir.empty()) std::cerr << "  frames: " << frames_dir << "/\n";
+    if (!screenshot_file.empty()) std::cerr << "  screenshot: " << screenshot_file << "\n";
     return code;
   });
 }

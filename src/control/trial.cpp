@@ -10,6 +10,29 @@
 
 namespace brickkit {
 
+namespace {
+
+// A camera that shows each frame it hands out, with its detections, to an observer.
+class ObservedCamera : public Camera {
+ public:
+  ObservedCamera(Camera& inner, Perception perception,
+                 const std::function<void(const Frame&, const DetectionResult&)>& observer)
+      : inner_(inner), perception_(std::move(perception)), observer_(observer) {}
+  Frame Capture() override {
+    Frame f = inner_.Capture();
+    observer_(f, perception_.Detect(f));
+    return f;
+  }
+  const CameraModel& model() const override { return inner_.model(); }
+
+ private:
+  Camera& inner_;
+  Perception perception_;
+  const std::function<void(const Frame&, const DetectionResult&)>& observer_;
+};
+
+}  // namespace
+
 std::optional<FaultSpec> DrawFault(const std::vector<FaultSpec>& faults, uint64_t seed) {
   if (faults.empty()) return std::nullopt;
   Rng pick(seed ^ 0xfa017ULL);
@@ -49,6 +72,12 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
 
   PerceptionConfig perception_config = spec.perception;
   perception_config.table.x_min = spec.cell.fence_min.x() - 0.2;
+  std::unique_ptr<ObservedCamera> observed;
+  if (spec.on_detection) {
+    observed = std::make_unique<ObservedCamera>(*b.camera, Perception(perception_config),
+                                                spec.on_detection);
+    b.camera = observed.get();
+  }
   KitController controller(b, *spec.chain, spec.cell, Perception(perception_config),
                            [&](double s) { cell_sim.Wait(s); });
   KitRunOptions options;
