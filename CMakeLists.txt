@@ -52,7 +52,7 @@ target_include_directories(brickkit_kinematics PUBLIC ${urdfdom_INCLUDE_DIRS})
 brickkit_module(motion DEPS brickkit_kinematics)
 brickkit_module(perception DEPS brickkit_core)
 # ChArUco boards and camera calibration (OpenCV's aruco, from Debian's libopencv-contrib-dev).
-brickkit_module(calibration DEPS brickkit_core opencv_aruco opencv_calib3d)
+brickkit_module(calibration DEPS brickkit_kinematics opencv_aruco opencv_calib3d)
 brickkit_module(sim DEPS brickkit_motion brickkit_calibration mujoco::mujoco PkgConfig::OSMESA)
 brickkit_module(backend DEPS brickkit_sim)
 brickkit_module(control DEPS brickkit_backend brickkit_perception)

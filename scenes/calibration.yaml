@@ -45,3 +45,12 @@ calibration:
     - {xyz: [0.55, -0.15, 0.10], rpy_deg: [30, -30, 20]}
     - {xyz: [0.45, 0.00, 0.08], rpy_deg: [0, 25, 90]}
     - {xyz: [0.45, 0.00, 0.08], rpy_deg: [25, 0, 45]}
+  held:   # the board on a bracket in the gripper: the face 3 cm beyond the TCP, facing back
+    mount: {xyz: [0, 0, 0.03], rpy_deg: [180, 0, 0]}
+    poses:   # where the face is wanted (the arm is put there by IK), in B
+      - {xyz: [0.45, 0.00, 0.30], rpy_deg: [0, 0, 0]}
+      - {xyz: [0.40, 0.10, 0.25], rpy_deg: [20, 0, 0]}
+      - {xyz: [0.50, -0.10, 0.25], rpy_deg: [-20, 10, 0]}
+      - {xyz: [0.45, 0.10, 0.35], rpy_deg: [0, 20, 30]}
+      - {xyz: [0.45, -0.10, 0.20], rpy_deg: [0, -25, -30]}
+      - {xyz: [0.50, 0.00, 0.30], rpy_deg: [15, -15, 90]}

@@ -80,11 +80,25 @@ namespace brickkit {
 //       X_BW: [16 numbers, row-major]        # the board frame in B, or
 //     - image: view_01.png
 //       face: {xyz: [x, y, z], rpy_deg: [r, p, y]}  # the printed face's centre frame in B
+//     - image: view_02.png                           # held by the gripper:
+//       arm: {q: [7 joints, rad], mount: {xyz: [...], rpy_deg: [...]}}
+// where mount is the face's centre frame in the TCP frame (panda_hand_tcp) and the board's
+// pose is FK(q) * mount from `chain` (the URDF), as the controller computes it.
 // Reads the images too. Throws InputError naming the file, line and field, or the image.
-std::vector<CalibrationView> LoadCalibrationViews(const std::string& path, const BoardSpec& board);
+class Chain;
+std::vector<CalibrationView> LoadCalibrationViews(const std::string& path, const BoardSpec& board,
+                                                  const Chain* chain = nullptr);
 
-// Writes a views file (X_BW form) whole or not at all; images are named relative to its folder.
-void SaveCalibrationViews(const std::string& path, const std::vector<std::string>& images,
-                          const std::vector<Eigen::Isometry3d>& X_BW);
+// One entry of a views file: the board frame X_BW, or (with arm_q) the arm's joints and the
+// face's mount on the TCP.
+struct ViewRecord {
+  std::string image;  // relative to the views file's folder
+  Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+  std::optional<std::array<double, 7>> arm_q;
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+};
+
+// Writes a views file whole or not at all.
+void SaveCalibrationViews(const std::string& path, const std::vector<ViewRecord>& views);
 
 }  // namespace brickkit

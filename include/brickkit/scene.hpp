@@ -94,6 +94,10 @@ struct CalibrationSpec {
   std::string board;                     // board file (see charuco_board.hpp); empty: none
   std::vector<Eigen::Isometry3d> poses;  // X_BF of the face in each view
   double thickness = 0.004;              // of the board, m
+  // Views with the board held by the gripper: the face's pose in the TCP frame (a bracket of
+  // known shape) and where the face is wanted in each view (the arm is put there by IK).
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Isometry3d> held_poses;
   int line = 0;
 };
 

@@ -67,6 +67,10 @@ class SimWorld {
   // the scene has no board.
   void SetBoardPose(const Eigen::Isometry3d& X_BF);
 
+  // Puts the arm at joints q at once, at rest (rendering only: no physics step), and returns
+  // the TCP site in B as the model has it.
+  Eigen::Isometry3d PlaceArm(const std::array<double, 7>& q);
+
   int camera_id() const { return camera_id_; }
   CameraModel camera() const;  // intrinsics and X_BC of the overhead camera (the true pose)
 

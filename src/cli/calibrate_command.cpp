@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "brickkit/calibration.hpp"
+#include "brickkit/kinematics.hpp"
+#include "brickkit/paths.hpp"
 #include "cli/cli_util.hpp"
 #include "cli/commands.hpp"
 #include "core/atomic_file.hpp"
@@ -78,7 +80,9 @@ int CalibrateMain(int argc, char** argv) {
     const BoardSpec board = LoadBoardSpec(board_file);
     CalibrationOptions options;
     if (!intrinsics_file.empty()) options.intrinsics = LoadCameraModel(intrinsics_file);
-    const std::vector<CalibrationView> views = LoadCalibrationViews(views_file, board);
+    // Views of the board held by the gripper give its pose through the arm's kinematics.
+    const Chain chain = Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"));
+    const std::vector<CalibrationView> views = LoadCalibrationViews(views_file, board, &chain);
     const CalibrationResult result = Calibrate(board, views, options);
     const nlohmann::json j = ResultJson(result);
     std::cout << j.dump(2) << "\n";

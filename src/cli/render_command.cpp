@@ -7,7 +7,11 @@
 #include <fstream>
 
 #include "brickkit/calibration.hpp"
+#include "brickkit/inverse_kinematics.hpp"
+#include "brickkit/kinematics.hpp"
 #include "brickkit/offscreen_renderer.hpp"
+#include "brickkit/panda.hpp"
+#include "brickkit/paths.hpp"
 #include "brickkit/scene.hpp"
 #include "brickkit/sim_world.hpp"
 #include "brickkit/truth.hpp"
@@ -107,25 +111,46 @@ int RenderMain(int argc, char** argv) {
       SaveCameraModel(sim.camera(), pending.back()->temp_path());
     }
     if (!views_dir.empty()) {
-      // One image per board pose, the camera and the lights as they are, each with its noise.
-      std::vector<std::string> images;
-      std::vector<Eigen::Isometry3d> X_BW;
-      const BoardSpec board = LoadBoardSpec(spec.calibration.board);
-      for (size_t k = 0; k < spec.calibration.poses.size(); ++k) {
-        sim.SetBoardPose(spec.calibration.poses[k]);
+      // One image per board pose, the camera and the lights as they are, each with its noise:
+      // first the board on the table and its fixtures, then held by the gripper.
+      std::vector<ViewRecord> records;
+      const CalibrationSpec& cs = spec.calibration;
+      const BoardSpec board = LoadBoardSpec(cs.board);
+      const Chain chain = Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"));
+      const size_t n = cs.poses.size() + cs.held_poses.size();
+      for (size_t k = 0; k < n; ++k) {
+        ViewRecord record;
+        char name[32];
+        std::snprintf(name, sizeof(name), "view_%02zu.png", k);
+        record.image = name;
+        if (k < cs.poses.size()) {
+          sim.SetBoardPose(cs.poses[k]);
+          record.X_BW = BoardFrameFromFace(board, cs.poses[k]);
+        } else {
+          // The arm takes the board there (IK on the URDF, as the controller would); the board
+          // goes where the model's TCP is, and the views file gets the joints.
+          const Eigen::Isometry3d X_BF = cs.held_poses[k - cs.poses.size()];
+          const IkResult ik =
+              SolveIk(chain, X_BF * cs.mount.inverse(), JointVector(panda::kHomeQ.data()));
+          ThrowUnless(ik.status == IkStatus::kSolved, scene_file + ": calibration.held pose " +
+                                                          std::to_string(k - cs.poses.size() + 1) +
+                                                          " is out of the arm's reach");
+          std::array<double, 7> q;
+          for (int i = 0; i < 7; ++i) q[i] = ik.q[i];
+          sim.SetBoardPose(sim.PlaceArm(q) * cs.mount);
+          record.arm_q = q;
+          record.mount = cs.mount;
+        }
         cv::Mat view;
         renderer.Render(sim.model(), sim.data(), sim.camera_id(), &view);
         AddImageNoise(view, sim.world().noise_sigma, (seed ^ 0xca1b0a4dULL) + k);
-        char name[32];
-        std::snprintf(name, sizeof(name), "view_%02zu.png", k);
-        images.push_back(name);
-        X_BW.push_back(BoardFrameFromFace(board, spec.calibration.poses[k]));
         const std::string file = views_dir + "/" + name;
         pending.push_back(std::make_unique<PendingFile>(file));
         ThrowUnless(cv::imwrite(pending.back()->temp_path(), view), file + ": cannot write");
+        records.push_back(record);
       }
       pending.push_back(std::make_unique<PendingFile>(views_dir + "/views.yaml"));
-      SaveCalibrationViews(pending.back()->temp_path(), images, X_BW);
+      SaveCalibrationViews(pending.back()->temp_path(), records);
     }
     for (auto& p : pending) p->Commit();
 

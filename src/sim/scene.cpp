@@ -213,7 +213,7 @@ void ReadEvents(const YamlField& f, SceneSpec& s) {
 
 void ReadCalibration(const YamlField& f, CalibrationSpec& c) {
   if (!f.defined()) return;
-  f.ExpectMap({"board", "poses", "thickness"});
+  f.ExpectMap({"board", "poses", "thickness", "held"});
   c.line = f.line();
   const std::string board = f.RequireField("board").AsString();
   c.board = board.starts_with('/') ? board : ProjectPath(board);
@@ -224,13 +224,20 @@ void ReadCalibration(const YamlField& f, CalibrationSpec& c) {
   }
   c.thickness = f.Get("thickness", c.thickness);
   Positive(f["thickness"], c.thickness);
-  for (const YamlField& item : f.RequireField("poses").Items()) {
+  auto pose = [](const YamlField& item) {
     item.ExpectMap({"xyz", "rpy_deg"});
-    c.poses.push_back(PoseFromXyzRpy(
-        Vec3(item.RequireField("xyz")),
-        item["rpy_deg"].defined() ? Vec3(item["rpy_deg"]) : Eigen::Vector3d::Zero()));
-  }
+    return PoseFromXyzRpy(Vec3(item.RequireField("xyz")), item["rpy_deg"].defined()
+                                                              ? Vec3(item["rpy_deg"])
+                                                              : Eigen::Vector3d::Zero());
+  };
+  for (const YamlField& item : f.RequireField("poses").Items()) c.poses.push_back(pose(item));
   if (c.poses.empty()) f["poses"].Fail("needs at least one pose");
+  if (const YamlField h = f["held"]; h.defined()) {
+    h.ExpectMap({"mount", "poses"});
+    c.mount = pose(h.RequireField("mount"));
+    for (const YamlField& item : h.RequireField("poses").Items())
+      c.held_poses.push_back(pose(item));
+  }
 }
 
 }  // namespace

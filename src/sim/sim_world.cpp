@@ -176,6 +176,21 @@ void SimWorld::SetBoardPose(const Eigen::Isometry3d& X_BF) {
   mj_forward(model_.get(), data_);
 }
 
+Eigen::Isometry3d SimWorld::PlaceArm(const std::array<double, 7>& q) {
+  for (int i = 0; i < 7; ++i) {
+    data_->qpos[arm_qpos_[i]] = q[i];
+    data_->qvel[model_->jnt_dofadr[model_->actuator_trnid[2 * arm_actuator_[i]]]] = 0;
+  }
+  SetArmTarget(q);
+  mj_forward(model_.get(), data_);
+  const int site = mj_name2id(model_.get(), mjOBJ_SITE, "tcp");
+  if (site < 0) throw BackendError("the arm model has no tcp site");
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 9; ++i) X.linear()(i / 3, i % 3) = data_->site_xmat[9 * site + i];
+  X.translation() = Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * site);
+  return X;
+}
+
 bool SimWorld::dropped(int id) const { return dropped_[id]; }
 
 void SimWorld::MoveBrick(int id, const Eigen::Vector3d& position, double yaw) {

@@ -12,6 +12,7 @@
 
 #include "brickkit/calibration.hpp"
 #include "brickkit/errors.hpp"
+#include "brickkit/kinematics.hpp"
 #include "test_util.hpp"
 
 namespace brickkit {
@@ -22,6 +23,11 @@ using testing::SourcePath;
 
 const std::string kBoard = SourcePath("config/charuco_board.yaml");
 
+const Chain& Panda() {
+  static const Chain chain = Chain::FromUrdfFile(SourcePath("models/panda/panda.urdf"));
+  return chain;
+}
+
 // Renders the calibration views of a seed into dir/views; the true camera into dir/truth.yaml.
 void Render(const std::filesystem::path& dir, int seed) {
   const auto r = RunBrickkit(
@@ -30,7 +36,7 @@ void Render(const std::filesystem::path& dir, int seed) {
       (dir / "truth.yaml").string() + " --board-views " + (dir / "views").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ASSERT_TRUE(std::filesystem::exists(dir / "views" / "views.yaml"));
-  ASSERT_TRUE(std::filesystem::exists(dir / "views" / "view_11.png"));
+  ASSERT_TRUE(std::filesystem::exists(dir / "views" / "view_17.png"));
 }
 
 // The views of a seed, rendered once for all the tests of this file.
@@ -57,7 +63,7 @@ Errors Compare(const CameraModel& est, const CameraModel& truth) {
           est.cy - truth.cy};
 }
 
-TEST(Calibrate, TwelveViewsGiveThePoseWithin2MmAndAFifthOfADegree) {
+TEST(Calibrate, EighteenViewsGiveThePoseWithin2MmAndAFifthOfADegree) {
   for (int seed : {4, 5}) {
     const auto dir = RenderViews(seed);
     const std::string out = (dir / "camera.yaml").string();
@@ -86,9 +92,11 @@ TEST(Calibrate, TwelveViewsGiveThePoseWithin2MmAndAFifthOfADegree) {
     std::ifstream in(dir / "report.json");
     const nlohmann::json j = nlohmann::json::parse(in);
     EXPECT_TRUE(j["intrinsics_estimated"].get<bool>());
-    EXPECT_EQ(j["views"].size(), 12u);
+    EXPECT_EQ(j["views"].size(), 18u);
     EXPECT_LT(j["rms_px"].get<double>(), 0.5);
-    for (const auto& v : j["views"]) EXPECT_GE(v["corners"].get<int>(), 40) << v["image"];
+    // Of 48 corners: most on the table and fixtures; the arm hides part of a held board.
+    for (size_t i = 0; i < j["views"].size(); ++i)
+      EXPECT_GE(j["views"][i]["corners"].get<int>(), i < 12 ? 40 : 12) << j["views"][i]["image"];
   }
 }
 
@@ -96,8 +104,8 @@ TEST(Calibrate, FlatViewsWithCalibratedIntrinsicsGiveThePose) {
   // The way of a real cell: intrinsics calibrated once (all twelve views), then the camera's
   // pose from the board lying flat, on the table and on a 15 cm block.
   const auto dir = RenderViews(4);
-  const auto views =
-      LoadCalibrationViews((dir / "views" / "views.yaml").string(), LoadBoardSpec(kBoard));
+  const auto views = LoadCalibrationViews((dir / "views" / "views.yaml").string(),
+                                          LoadBoardSpec(kBoard), &Panda());
   const CameraModel truth = LoadCameraModel((dir / "truth.yaml").string());
   CalibrationOptions options;
   options.intrinsics = Calibrate(LoadBoardSpec(kBoard), views).camera;
@@ -110,6 +118,26 @@ TEST(Calibrate, FlatViewsWithCalibratedIntrinsicsGiveThePose) {
   EXPECT_LT(e.translation_mm, 2.0);
   EXPECT_LT(e.rotation_deg, 0.2);
   EXPECT_DOUBLE_EQ(r.camera.fx, options.intrinsics->fx);
+}
+
+TEST(Calibrate, TheBoardHeldByTheGripperAloneGivesTheCamera) {
+  // Six views with the board on a bracket in the gripper: its poses from the joints through
+  // the URDF's kinematics (the simulator posed the arm by the MJCF).
+  const auto dir = RenderViews(4);
+  const auto all = LoadCalibrationViews((dir / "views" / "views.yaml").string(),
+                                        LoadBoardSpec(kBoard), &Panda());
+  ASSERT_EQ(all.size(), 18u);
+  const std::vector<CalibrationView> held(all.begin() + 12, all.end());
+  const CalibrationResult r = Calibrate(LoadBoardSpec(kBoard), held);
+  const CameraModel truth = LoadCameraModel((dir / "truth.yaml").string());
+  const Errors e = Compare(r.camera, truth);
+  std::printf(
+      "calibrate 6 held views: %d corners, rms %.3f px; translation %.3f mm, rotation %.4f deg; "
+      "fx %+.3f fy %+.3f cx %+.3f cy %+.3f px\n",
+      r.corners, r.rms_px, e.translation_mm, e.rotation_deg, e.fx, e.fy, e.cx, e.cy);
+  EXPECT_LT(r.rms_px, 0.5);
+  EXPECT_LT(e.translation_mm, 2.0);
+  EXPECT_LT(e.rotation_deg, 0.2);
 }
 
 TEST(Calibrate, BadInputExitsTwoNamingItAndWritesNothing) {
@@ -133,7 +161,7 @@ TEST(Calibrate, BadInputExitsTwoNamingItAndWritesNothing) {
            write("missing.yaml", "views:\n  - image: nope.png" + flat),
        "nope.png not found"},
       {"--board " + kBoard + " --views " + write("nopose.yaml", "views:\n  - image: view_00.png\n"),
-       "X_BW or face"},
+       "X_BW, face or arm"},
       {"--board " + kBoard + " --views " +
            write("flat.yaml", "views:\n  - image: view_00.png" + flat + "  - image: view_01.png" +
                                   flat + "  - image: view_00.png" + flat),
@@ -156,8 +184,8 @@ TEST(Calibrate, ABoardNotInTheImageIsNamed) {
   const auto dir = RenderViews(5);
   // The first image of the scene without the board's view: an empty table.
   cv::Mat table(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
-  const auto views =
-      LoadCalibrationViews((dir / "views" / "views.yaml").string(), LoadBoardSpec(kBoard));
+  const auto views = LoadCalibrationViews((dir / "views" / "views.yaml").string(),
+                                          LoadBoardSpec(kBoard), &Panda());
   std::vector<CalibrationView> bad = views;
   bad[2].image = table;
   bad[2].name = "empty_table.png";
@@ -174,16 +202,17 @@ TEST(Calibrate, AWrongBoardPoseIsRefusedWithExitOne) {
   const auto dir = RenderViews(4);
   // The views file with the third board 3 cm off where it really was.
   const std::string views = (dir / "views" / "views.yaml").string();
-  const auto loaded = LoadCalibrationViews(views, LoadBoardSpec(kBoard));
-  std::vector<std::string> images;
-  std::vector<Eigen::Isometry3d> poses;
-  for (size_t i = 0; i < loaded.size(); ++i) {
-    images.push_back(std::filesystem::path(loaded[i].name).filename().string());
-    poses.push_back(loaded[i].X_BW);
+  const auto loaded = LoadCalibrationViews(views, LoadBoardSpec(kBoard), &Panda());
+  std::vector<ViewRecord> records;
+  for (const CalibrationView& v : loaded) {
+    ViewRecord record;
+    record.image = std::filesystem::path(v.name).filename().string();
+    record.X_BW = v.X_BW;
+    records.push_back(record);
   }
-  poses[2].translation().x() += 0.03;
+  records[2].X_BW.translation().x() += 0.03;
   const std::string wrong = (dir / "views" / "wrong.yaml").string();
-  SaveCalibrationViews(wrong, images, poses);
+  SaveCalibrationViews(wrong, records);
   const std::string out = (dir / "wrong_camera.yaml").string();
   const auto r = RunBrickkit("calibrate --board " + kBoard + " --views " + wrong + " --out " + out);
   EXPECT_EQ(r.exit_code, 1) << r.output;
