@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "brickkit/calibration.hpp"
 #include "brickkit/errors.hpp"
@@ -100,8 +102,8 @@ TEST(Calibrate, EighteenViewsGiveThePoseWithin2MmAndAFifthOfADegree) {
   }
 }
 
-TEST(Calibrate, FlatViewsWithCalibratedIntrinsicsGiveThePose) {
-  // The way of a real cell: intrinsics calibrated once (all twelve views), then the camera's
+TEST(Calibrate, FlatOrHeldViewsAloneGiveThePoseAndAWrongPoseIsRefused) {
+  // The way of a real cell: intrinsics calibrated once (all the views), then the camera's
   // pose from the board lying flat, on the table and on a 15 cm block.
   const auto dir = RenderViews(4);
   const auto views = LoadCalibrationViews((dir / "views" / "views.yaml").string(),
@@ -118,31 +120,63 @@ TEST(Calibrate, FlatViewsWithCalibratedIntrinsicsGiveThePose) {
   EXPECT_LT(e.translation_mm, 2.0);
   EXPECT_LT(e.rotation_deg, 0.2);
   EXPECT_DOUBLE_EQ(r.camera.fx, options.intrinsics->fx);
-}
 
-TEST(Calibrate, TheBoardHeldByTheGripperAloneGivesTheCamera) {
   // Six views with the board on a bracket in the gripper: its poses from the joints through
   // the URDF's kinematics (the simulator posed the arm by the MJCF).
-  const auto dir = RenderViews(4);
-  const auto all = LoadCalibrationViews((dir / "views" / "views.yaml").string(),
-                                        LoadBoardSpec(kBoard), &Panda());
-  ASSERT_EQ(all.size(), 18u);
-  const std::vector<CalibrationView> held(all.begin() + 12, all.end());
-  const CalibrationResult r = Calibrate(LoadBoardSpec(kBoard), held);
-  const CameraModel truth = LoadCameraModel((dir / "truth.yaml").string());
-  const Errors e = Compare(r.camera, truth);
+  ASSERT_EQ(views.size(), 18u);
+  const std::vector<CalibrationView> held(views.begin() + 12, views.end());
+  const CalibrationResult h = Calibrate(LoadBoardSpec(kBoard), held);
+  const Errors eh = Compare(h.camera, truth);
   std::printf(
       "calibrate 6 held views: %d corners, rms %.3f px; translation %.3f mm, rotation %.4f deg; "
       "fx %+.3f fy %+.3f cx %+.3f cy %+.3f px\n",
-      r.corners, r.rms_px, e.translation_mm, e.rotation_deg, e.fx, e.fy, e.cx, e.cy);
-  EXPECT_LT(r.rms_px, 0.5);
-  EXPECT_LT(e.translation_mm, 2.0);
-  EXPECT_LT(e.rotation_deg, 0.2);
+      h.corners, h.rms_px, eh.translation_mm, eh.rotation_deg, eh.fx, eh.fy, eh.cx, eh.cy);
+  EXPECT_LT(h.rms_px, 0.5);
+  EXPECT_LT(eh.translation_mm, 2.0);
+  EXPECT_LT(eh.rotation_deg, 0.2);
+
+  // A views file with the third board 3 cm off where it really was: refused, nothing written.
+  std::vector<ViewRecord> records;
+  for (const CalibrationView& v : views) {
+    ViewRecord record;
+    record.image = std::filesystem::path(v.name).filename().string();
+    record.X_BW = v.X_BW;
+    records.push_back(record);
+  }
+  records[2].X_BW.translation().x() += 0.03;
+  const std::string wrong = (dir / "views" / "wrong.yaml").string();
+  SaveCalibrationViews(wrong, records);
+  const std::string out = (dir / "wrong_camera.yaml").string();
+  const auto w = RunBrickkit("calibrate --board " + kBoard + " --views " + wrong + " --out " + out);
+  EXPECT_EQ(w.exit_code, 1) << w.output;
+  EXPECT_NE(w.output.find("NOT written"), std::string::npos) << w.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// Two images of the printed board (as the camera would see it face on, on a white sheet) and
+// a views file for them, in dir/views: input for the checks that need no rendering.
+cv::Mat PrintedSheet() {
+  cv::Mat sheet(480, 640, CV_8UC1, cv::Scalar(255));
+  DrawBoard(LoadBoardSpec(kBoard), 1000).copyTo(sheet(cv::Rect(100, 80, 405, 315)));
+  cv::Mat bgr;
+  cv::cvtColor(sheet, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+std::string PrintedViews(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "views");
+  for (const char* name : {"view_00.png", "view_01.png"})
+    cv::imwrite((dir / "views" / name).string(), PrintedSheet());
+  const std::string views = (dir / "views" / "views.yaml").string();
+  std::ofstream(views) << "views:\n  - image: view_00.png\n    face: {xyz: [0.45, 0, 0.004]}\n"
+                       << "  - image: view_01.png\n    face: {xyz: [0.45, 0, 0.1], "
+                       << "rpy_deg: [30, 0, 0]}\n";
+  return views;
 }
 
 TEST(Calibrate, BadInputExitsTwoNamingItAndWritesNothing) {
-  const auto dir = RenderViews(5);
-  const std::string views = (dir / "views" / "views.yaml").string();
+  const auto dir = testing::TempDir("calibrate_bad");
+  const std::string views = PrintedViews(dir);
   const std::string out = (dir / "bad_camera.yaml").string();
   auto write = [&](const std::string& name, const std::string& text) {
     const std::string path = (dir / "views" / name).string();
@@ -181,14 +215,12 @@ TEST(Calibrate, BadInputExitsTwoNamingItAndWritesNothing) {
 }
 
 TEST(Calibrate, ABoardNotInTheImageIsNamed) {
-  const auto dir = RenderViews(5);
-  // The first image of the scene without the board's view: an empty table.
-  cv::Mat table(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
-  const auto views = LoadCalibrationViews((dir / "views" / "views.yaml").string(),
-                                          LoadBoardSpec(kBoard), &Panda());
-  std::vector<CalibrationView> bad = views;
-  bad[2].image = table;
-  bad[2].name = "empty_table.png";
+  // The third image is of an empty table.
+  const cv::Mat table(480, 640, CV_8UC3, cv::Scalar(235, 235, 235));
+  std::vector<CalibrationView> bad(3);
+  bad[0] = {"sheet_0.png", PrintedSheet(), PoseFromXyzRpy({0.45, 0, 0.004}, {0, 0, 0})};
+  bad[1] = {"sheet_1.png", PrintedSheet(), PoseFromXyzRpy({0.45, 0, 0.1}, {30, 0, 0})};
+  bad[2] = {"empty_table.png", table, PoseFromXyzRpy({0.45, 0, 0.004}, {0, 0, 0})};
   try {
     Calibrate(LoadBoardSpec(kBoard), bad);
     ADD_FAILURE() << "calibrated without a board in a view";
@@ -196,28 +228,6 @@ TEST(Calibrate, ABoardNotInTheImageIsNamed) {
     EXPECT_NE(std::string(e.what()).find("empty_table.png: the board"), std::string::npos)
         << e.what();
   }
-}
-
-TEST(Calibrate, AWrongBoardPoseIsRefusedWithExitOne) {
-  const auto dir = RenderViews(4);
-  // The views file with the third board 3 cm off where it really was.
-  const std::string views = (dir / "views" / "views.yaml").string();
-  const auto loaded = LoadCalibrationViews(views, LoadBoardSpec(kBoard), &Panda());
-  std::vector<ViewRecord> records;
-  for (const CalibrationView& v : loaded) {
-    ViewRecord record;
-    record.image = std::filesystem::path(v.name).filename().string();
-    record.X_BW = v.X_BW;
-    records.push_back(record);
-  }
-  records[2].X_BW.translation().x() += 0.03;
-  const std::string wrong = (dir / "views" / "wrong.yaml").string();
-  SaveCalibrationViews(wrong, records);
-  const std::string out = (dir / "wrong_camera.yaml").string();
-  const auto r = RunBrickkit("calibrate --board " + kBoard + " --views " + wrong + " --out " + out);
-  EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("NOT written"), std::string::npos) << r.output;
-  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace
