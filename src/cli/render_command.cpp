@@ -1,12 +1,17 @@
 // brickkit render --scene FILE [--seed S] --out IMAGE.png [--depth FILE] [--truth FILE.json]
-//                 [--camera-out CAMERA.yaml]
+//                 [--camera-out CAMERA.yaml] [--board-views DIR]
 #include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 
+#include "brickkit/calibration.hpp"
+#include "brickkit/inverse_kinematics.hpp"
+#include "brickkit/kinematics.hpp"
 #include "brickkit/offscreen_renderer.hpp"
+#include "brickkit/panda.hpp"
+#include "brickkit/paths.hpp"
 #include "brickkit/scene.hpp"
 #include "brickkit/sim_world.hpp"
 #include "brickkit/truth.hpp"
@@ -48,13 +53,16 @@ void EncodeDepth(const cv::Mat& depth, const std::string& path, const std::strin
 
 int RenderMain(int argc, char** argv) {
   CLI::App app{"Render a seeded scene from the overhead camera.", "render"};
-  std::string scene_file, seed_text = "0", out, depth_out, truth_out, camera_out;
+  std::string scene_file, seed_text = "0", out, depth_out, truth_out, camera_out, views_dir;
   app.add_option("--scene", scene_file, "scene file (YAML)")->required();
   app.add_option("--seed", seed_text, "random seed (whole number)");
   app.add_option("--out", out, "colour image (.png)")->required();
   app.add_option("--depth", depth_out, "depth image: .png (uint16, 0.1 mm) or .tiff (float32, m)");
   app.add_option("--truth", truth_out, "ground truth (.json)");
   app.add_option("--camera-out", camera_out, "camera file for detect --camera (.yaml)");
+  app.add_option("--board-views", views_dir,
+                 "folder for one image per calibration board pose and views.yaml (a scene "
+                 "with a calibration section)");
 
   return RunCommand(app, argc, argv, [&] {
     const uint64_t seed = ParseSeed(seed_text, "--seed");
@@ -71,6 +79,11 @@ int RenderMain(int argc, char** argv) {
 
     const auto t0 = std::chrono::steady_clock::now();
     const SceneSpec spec = LoadSceneSpec(scene_file);
+    if (!views_dir.empty()) {
+      ThrowUnless(!spec.calibration.board.empty(),
+                  "--board-views: " + scene_file + " has no calibration section (board, poses)");
+      std::filesystem::create_directories(views_dir);
+    }
     SimWorld sim(GenerateWorld(spec, seed));
     sim.Settle();
     OffscreenRenderer renderer(sim.model(), spec.camera.width, spec.camera.height);
@@ -96,6 +109,48 @@ int RenderMain(int argc, char** argv) {
     if (!camera_out.empty()) {
       pending.push_back(std::make_unique<PendingFile>(camera_out));
       SaveCameraModel(sim.camera(), pending.back()->temp_path());
+    }
+    if (!views_dir.empty()) {
+      // One image per board pose, the camera and the lights as they are, each with its noise:
+      // first the board on the table and its fixtures, then held by the gripper.
+      std::vector<ViewRecord> records;
+      const CalibrationSpec& cs = spec.calibration;
+      const BoardSpec board = LoadBoardSpec(cs.board);
+      const Chain chain = Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"));
+      const size_t n = cs.poses.size() + cs.held_poses.size();
+      for (size_t k = 0; k < n; ++k) {
+        ViewRecord record;
+        char name[32];
+        std::snprintf(name, sizeof(name), "view_%02zu.png", k);
+        record.image = name;
+        if (k < cs.poses.size()) {
+          sim.SetBoardPose(cs.poses[k]);
+          record.X_BW = BoardFrameFromFace(board, cs.poses[k]);
+        } else {
+          // The arm takes the board there (IK on the URDF, as the controller would); the board
+          // goes where the model's TCP is, and the views file gets the joints.
+          const Eigen::Isometry3d X_BF = cs.held_poses[k - cs.poses.size()];
+          const IkResult ik =
+              SolveIk(chain, X_BF * cs.mount.inverse(), JointVector(panda::kHomeQ.data()));
+          ThrowUnless(ik.status == IkStatus::kSolved, scene_file + ": calibration.held pose " +
+                                                          std::to_string(k - cs.poses.size() + 1) +
+                                                          " is out of the arm's reach");
+          std::array<double, 7> q;
+          for (int i = 0; i < 7; ++i) q[i] = ik.q[i];
+          sim.SetBoardPose(sim.PlaceArm(q) * cs.mount);
+          record.arm_q = q;
+          record.mount = cs.mount;
+        }
+        cv::Mat view;
+        renderer.Render(sim.model(), sim.data(), sim.camera_id(), &view);
+        AddImageNoise(view, sim.world().noise_sigma, (seed ^ 0xca1b0a4dULL) + k);
+        const std::string file = views_dir + "/" + name;
+        pending.push_back(std::make_unique<PendingFile>(file));
+        ThrowUnless(cv::imwrite(pending.back()->temp_path(), view), file + ": cannot write");
+        records.push_back(record);
+      }
+      pending.push_back(std::make_unique<PendingFile>(views_dir + "/views.yaml"));
+      SaveCalibrationViews(pending.back()->temp_path(), records);
     }
     for (auto& p : pending) p->Commit();
 

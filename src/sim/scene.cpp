@@ -1,8 +1,11 @@
 #include "brickkit/scene.hpp"
 
 #include "brickkit/brick_family.hpp"
+#include "brickkit/calibration.hpp"
+#include "brickkit/charuco_board.hpp"
 #include "brickkit/colour.hpp"
 #include "brickkit/errors.hpp"
+#include "brickkit/paths.hpp"
 #include "core/yaml_reader.hpp"
 
 namespace brickkit {
@@ -208,12 +211,41 @@ void ReadEvents(const YamlField& f, SceneSpec& s) {
   }
 }
 
+void ReadCalibration(const YamlField& f, CalibrationSpec& c) {
+  if (!f.defined()) return;
+  f.ExpectMap({"board", "poses", "thickness", "held"});
+  c.line = f.line();
+  const std::string board = f.RequireField("board").AsString();
+  c.board = board.starts_with('/') ? board : ProjectPath(board);
+  try {
+    LoadBoardSpec(c.board);
+  } catch (const InputError& e) {
+    f["board"].Fail(e.what());
+  }
+  c.thickness = f.Get("thickness", c.thickness);
+  Positive(f["thickness"], c.thickness);
+  auto pose = [](const YamlField& item) {
+    item.ExpectMap({"xyz", "rpy_deg"});
+    return PoseFromXyzRpy(Vec3(item.RequireField("xyz")), item["rpy_deg"].defined()
+                                                              ? Vec3(item["rpy_deg"])
+                                                              : Eigen::Vector3d::Zero());
+  };
+  for (const YamlField& item : f.RequireField("poses").Items()) c.poses.push_back(pose(item));
+  if (c.poses.empty()) f["poses"].Fail("needs at least one pose");
+  if (const YamlField h = f["held"]; h.defined()) {
+    h.ExpectMap({"mount", "poses"});
+    c.mount = pose(h.RequireField("mount"));
+    for (const YamlField& item : h.RequireField("poses").Items())
+      c.held_poses.push_back(pose(item));
+  }
+}
+
 }  // namespace
 
 SceneSpec LoadSceneSpec(const std::string& path) {
   const YamlField root = YamlField::LoadFile(path);
   root.ExpectMap({"name", "family", "physics", "table", "robot", "bin", "camera", "lights",
-                  "shadows", "bricks", "distractors", "events"});
+                  "shadows", "bricks", "distractors", "events", "calibration"});
   SceneSpec s;
   s.file = path;
   s.name = root.GetString("name", "scene");
@@ -234,6 +266,7 @@ SceneSpec LoadSceneSpec(const std::string& path) {
   ReadBricks(root["bricks"], s);
   ReadDistractors(root["distractors"], s.distractors);
   ReadEvents(root["events"], s);
+  ReadCalibration(root["calibration"], s.calibration);
 
   // The placement region must lie on the table, clear of the bin.
   const YamlField region =
