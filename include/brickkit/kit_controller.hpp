@@ -44,6 +44,10 @@ class KitController {
   // Whether every detection that touched target `t` is still on the table (or hidden from
   // the camera), from a new image.
   bool TouchingStayed(const Target& t, const KitRunOptions& options);
+  // When only touching bricks of a needed colour are left (seen as one blob), pushes one of
+  // them along the table with the closed fingers so that the next image shows them apart.
+  // False if no blob in `seen` can be pushed (or each was pushed twice already).
+  bool PushApart(const DetectionResult& seen, const Order& need, bool cobot, Report* report);
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;
@@ -63,6 +67,7 @@ class KitController {
     double area = 0;
   };
   std::vector<Released> released_;
+  std::vector<Eigen::Vector2d> pushed_;  // where blobs were pushed this run
   Frame last_frame_;
   int frame_index_ = 0;
   bool cobot_ = false;

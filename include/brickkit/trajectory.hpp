@@ -67,4 +67,8 @@ JointTrajectory PlanJointMove(const Chain& chain, const JointVector& q0, const J
 bool PlanVerticalMove(const Chain& chain, const JointVector& q0, double dz,
                       const MotionOptions& options, JointTrajectory* out);
 
+// The same for a straight TCP line of any direction: FK(q0) moved by `delta` (m, in B).
+bool PlanStraightMove(const Chain& chain, const JointVector& q0, const Eigen::Vector3d& delta,
+                      const MotionOptions& options, JointTrajectory* out);
+
 }  // namespace brickkit

@@ -217,6 +217,63 @@ bool KitController::TouchingStayed(const Target& t, const KitRunOptions& options
   return true;
 }
 
+bool KitController::PushApart(const DetectionResult& seen, const Order& need, bool cobot,
+                              Report* report) {
+  constexpr double kPushZ = 0.003 + kPadReach;  // TCP height: the pads' bottom 3 mm up
+  constexpr double kLeadIn = 0.025;             // m from the blob's edge to the fingers' start
+  for (const Brick& b : seen.bricks) {
+    if (!b.has_pose || !need.count(b.colour) || MeasuredAsOneBrick(b)) continue;
+    const Eigen::Vector2d c = b.centre_B.head<2>();
+    if (b.centre_B.z() > 0.03) continue;  // not a blob lying on the table
+    int times = 0;
+    for (const Eigen::Vector2d& p : pushed_) times += (p - c).norm() < 0.03 ? 1 : 0;
+    if (times >= 2) continue;
+    const Eigen::Vector2d a(std::cos(b.yaw), std::sin(b.yaw)), n(-a.y(), a.x());
+    // Side by side (wider than any one brick): push one half along the long axis. End to end:
+    // push one end across.
+    const bool side_by_side = b.width > 0.020;
+    const Eigen::Vector2d dir = side_by_side ? a : n;
+    const Eigen::Vector2d off = side_by_side ? n * (0.25 * b.width) : a * (0.25 * b.length);
+    const double extent = side_by_side ? b.length : b.width;
+    for (double sense : {1.0, -1.0}) {
+      const Eigen::Vector2d start = c + off - sense * dir * (0.5 * extent + kLeadIn);
+      const Eigen::Vector2d end = c + off + sense * dir * 0.01;
+      auto inside = [&](const Eigen::Vector2d& p) {
+        return (p.array() >= cell_.fence_min.array()).all() &&
+               (p.array() <= cell_.fence_max.array()).all() && !InBin(p);
+      };
+      if (!inside(start) || !inside(end)) continue;
+      const auto at_start = HighestUnderPads(last_frame_, start, b.yaw, 0.0);
+      if (at_start && *at_start > 0.002) continue;  // something where the fingers come down
+      PickMotionOptions motion;
+      motion.hover_z = cell_.clearance_z;
+      motion.motion.cobot = cobot;
+      const Eigen::Vector3d from(start.x(), start.y(), kPushZ);
+      const PickPlan plan = PlanPicks(chain_, backend_.arm->state().q, {{from, b.yaw}}, motion);
+      if (!plan.ok()) continue;
+      MotionOptions slow = motion.motion;
+      slow.speed_scale = 0.2;
+      JointTrajectory push, up;
+      const JointVector& q_down = plan.segments[1].trajectory.positions.back();
+      if (!PlanStraightMove(chain_, q_down,
+                            Eigen::Vector3d((end - start).x(), (end - start).y(), 0), slow,
+                            &push) ||
+          !PlanVerticalMove(chain_, push.positions.back(), cell_.clearance_z - kPushZ,
+                            motion.motion, &up))
+        continue;
+      backend_.gripper->Move(0.0, kOpenSpeed);
+      if (!Move(plan.segments[0].trajectory, nullptr, report).ok() ||
+          !Move(plan.segments[1].trajectory, nullptr, report).ok() ||
+          !Move(push, nullptr, report).ok() || !Move(up, nullptr, report).ok())
+        throw BackendError("the arm stopped while pushing touching bricks apart");
+      pushed_.push_back(c);
+      ++report->pushes;
+      return true;
+    }
+  }
+  return false;
+}
+
 Order KitController::CountBin(const DetectionResult& detections) const {
   // Only released bricks are in the bin, each let go low over its own slot (slots are >= 5.7
   // cm apart). Every blob of a brick colour there is part of one: a detection, or a blob that
@@ -325,6 +382,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   Report report;
   report.order = order;
   released_.clear();
+  pushed_.clear();
   const double t0 = backend_.arm->state().time_s;
   auto now = [&] { return backend_.arm->state().time_s; };
 
@@ -473,6 +531,12 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                  .ok())
           break;
         home_needed = false;
+        continue;
+      }
+      if (PushApart(seen, need, options.cobot, &report)) {
+        home_needed = true;
+        counted_at_home = false;
+        idle_since = now();
         continue;
       }
       if (now() - idle_since >= cell_.wait_s) {

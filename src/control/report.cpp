@@ -21,6 +21,7 @@ nlohmann::json ToJson(const Report& r) {
                       {"mean_cycle_s", r.mean_cycle_s},
                       {"limit_violations", r.limit_violations},
                       {"protective_stops", r.protective_stops},
+                      {"pushes", r.pushes},
                       {"errors", r.errors},
                       {"warnings", r.warnings},
                       {"shortfall", r.shortfall},

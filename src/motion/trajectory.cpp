@@ -123,18 +123,24 @@ JointTrajectory PlanJointMove(const Chain& chain, const JointVector& q0, const J
 
 bool PlanVerticalMove(const Chain& chain, const JointVector& q0, double dz,
                       const MotionOptions& options, JointTrajectory* out) {
-  CheckOptions(options);
-  CheckFinite(q0, "vertical move start");
   ThrowUnless(std::isfinite(dz), "vertical move: dz is not finite");
-  ThrowUnless(chain.WithinLimits(q0, 1e-9), "vertical move start is outside the joint limits");
+  return PlanStraightMove(chain, q0, Eigen::Vector3d(0, 0, dz), options, out);
+}
+
+bool PlanStraightMove(const Chain& chain, const JointVector& q0, const Eigen::Vector3d& delta,
+                      const MotionOptions& options, JointTrajectory* out) {
+  CheckOptions(options);
+  CheckFinite(q0, "straight move start");
+  ThrowUnless(delta.allFinite(), "straight move: the displacement is not finite");
+  ThrowUnless(chain.WithinLimits(q0, 1e-9), "straight move start is outside the joint limits");
   out->positions.clear();
   const Eigen::Isometry3d X0 = ForwardKinematics(chain, q0);
-  const double h = std::abs(dz);
+  const double h = delta.norm();
   if (h == 0) {
     out->positions = {q0};
     return true;
   }
-  const double sign = dz > 0 ? 1 : -1;
+  const Eigen::Vector3d direction = delta / h;
   // Exact per-sample IK: Newton steps from the previous sample, no posture pull, so that the
   // stream is smooth to rounding.
   IkOptions exact;
@@ -159,7 +165,7 @@ bool PlanVerticalMove(const Chain& chain, const JointVector& q0, double dz,
       double d;
       profile.Evaluate(std::min(k * kControlPeriod, profile.duration()), &d);
       Eigen::Isometry3d X = X0;
-      X.translation().z() += sign * d;
+      X.translation() += direction * d;
       const IkResult r = SolveIk(chain, X, q, exact);
       if (r.status != IkStatus::kSolved) return false;
       q = r.q;
