@@ -48,6 +48,12 @@ class KitController {
   // them along the table with the closed fingers so that the next image shows them apart.
   // False if no blob in `seen` can be pushed (or each was pushed twice already).
   bool PushApart(const DetectionResult& seen, const Order& need, bool cobot, Report* report);
+  // Pushes blob `b` with the closed fingers: one half along its long axis (`along`), or one
+  // end across it. False if there is no free, reachable way to do it.
+  bool PushBlob(const Brick& b, bool along, bool cobot, Report* report);
+  // Whether `b` could as well be two narrower bricks side by side that the cell holds, and has
+  // not been pushed yet to find out.
+  bool AmbiguousPair(const Brick& b) const;
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;

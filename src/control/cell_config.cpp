@@ -1,5 +1,7 @@
 #include "brickkit/cell_config.hpp"
 
+#include <algorithm>
+
 #include "core/yaml_reader.hpp"
 
 namespace brickkit {
@@ -54,6 +56,14 @@ void ApplyLayout(const SceneSpec& scene, CellConfig* c) {
   c->bin_inner_half = 0.5 * scene.bin.size.head<2>() - Eigen::Vector2d::Constant(scene.bin.wall);
   c->bin_floor_z = scene.bin.wall;
   c->home_q = scene.robot.q;
+  c->stock.clear();
+  auto add = [&](const std::string& size) {
+    if (std::find(c->stock.begin(), c->stock.end(), size) == c->stock.end())
+      c->stock.push_back(size);
+  };
+  for (const BrickGroup& g : scene.bricks)
+    for (const std::string& s : g.sizes) add(s);
+  for (const BrickEvent& e : scene.events) add(e.size);
 }
 
 }  // namespace brickkit

@@ -219,21 +219,42 @@ bool KitController::TouchingStayed(const Target& t, const KitRunOptions& options
 
 bool KitController::PushApart(const DetectionResult& seen, const Order& need, bool cobot,
                               Report* report) {
-  constexpr double kPushZ = 0.003 + kPadReach;  // TCP height: the pads' bottom 3 mm up
-  constexpr double kLeadIn = 0.025;             // m from the blob's edge to the fingers' start
   for (const Brick& b : seen.bricks) {
     if (!b.has_pose || !need.count(b.colour) || MeasuredAsOneBrick(b)) continue;
-    const Eigen::Vector2d c = b.centre_B.head<2>();
     if (b.centre_B.z() > 0.03) continue;  // not a blob lying on the table
     int times = 0;
-    for (const Eigen::Vector2d& p : pushed_) times += (p - c).norm() < 0.03 ? 1 : 0;
+    for (const Eigen::Vector2d& p : pushed_) times += (p - b.centre_B.head<2>()).norm() < 0.03;
     if (times >= 2) continue;
-    const Eigen::Vector2d a(std::cos(b.yaw), std::sin(b.yaw)), n(-a.y(), a.x());
     // Side by side (wider than any one brick): push one half along the long axis. End to end:
     // push one end across.
-    const bool side_by_side = b.width > 0.020;
+    if (PushBlob(b, b.width > 0.020, cobot, report)) return true;
+  }
+  return false;
+}
+
+bool KitController::AmbiguousPair(const Brick& b) const {
+  // A 2-wide brick whose 1-wide twin of the same length the cell also holds.
+  const char* twin = b.size == "2x4" ? "1x4" : b.size == "2x2" ? "1x2" : nullptr;
+  if (twin == nullptr) return false;
+  if (!cell_.stock.empty() &&
+      std::find(cell_.stock.begin(), cell_.stock.end(), twin) == cell_.stock.end())
+    return false;
+  for (const Eigen::Vector2d& p : pushed_)
+    if ((p - b.centre_B.head<2>()).norm() < 0.045) return false;  // probed: it held together
+  return true;
+}
+
+bool KitController::PushBlob(const Brick& b, bool along, bool cobot, Report* report) {
+  constexpr double kPushZ = 0.003 + kPadReach;  // TCP height: the pads' bottom 3 mm up
+  constexpr double kLeadIn = 0.025;             // m from the blob's edge to the fingers' start
+  {
+    const Eigen::Vector2d c = b.centre_B.head<2>();
+    const bool side_by_side = along;
+    const Eigen::Vector2d a(std::cos(b.yaw), std::sin(b.yaw)), n(-a.y(), a.x());
     const Eigen::Vector2d dir = side_by_side ? a : n;
-    const Eigen::Vector2d off = side_by_side ? n * (0.25 * b.width) : a * (0.25 * b.length);
+    // The closed fingers are a block 20 mm across the brick's axis and 18 mm along it. Along:
+    // the block's edge just past the middle (the seam of a pair), so only one half is pushed.
+    const Eigen::Vector2d off = side_by_side ? n * 0.0105 : a * (0.25 * b.length);
     const double extent = side_by_side ? b.length : b.width;
     for (double sense : {1.0, -1.0}) {
       const Eigen::Vector2d start = c + off - sense * dir * (0.5 * extent + kLeadIn);
@@ -570,6 +591,13 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                                     (target->brick.centre_B - tcp).head<2>().norm()
                               : t.brick.u < target->brick.u;  // left-most in the camera image
       if (better) target = &t;
+    }
+    // Two 1-wide bricks side by side look like one 2-wide brick: push one half along its
+    // length first. One brick moves whole (and is then known to be one); a pair comes apart.
+    if (AmbiguousPair(target->brick) && PushBlob(target->brick, true, options.cobot, &report)) {
+      home_needed = true;
+      counted_at_home = false;
+      continue;
     }
     const Brick& b = target->brick;
     const Eigen::Vector2d xy = b.centre_B.head<2>();
