@@ -30,6 +30,11 @@ struct ColourClass {
   // dark_value they need at least dark_min_chroma_deg.
   double dark_value = 0.5;
   double dark_min_chroma_deg = 12;
+  // A blob of the class needs a core: at least a tenth of its pixels (and a few in all) with
+  // chroma >= core_min_chroma_deg. Grey shadows lit by a light of another colour than the
+  // table's pass the per-pixel tests weakly everywhere and have no such core; a brick washed
+  // out by glare keeps saturated patches. 0 = no core needed.
+  double core_min_chroma_deg = 0;
 };
 
 // One member of the brick family: top face sides and height, m.

@@ -63,7 +63,7 @@ size_t HashClasses(const std::vector<ColourClass>& classes) {
   for (const ColourClass& c : classes) {
     mix(c.rgb.x()), mix(c.rgb.y()), mix(c.rgb.z());
     mix(c.hue_tolerance_deg), mix(c.min_chroma_deg), mix(c.min_value);
-    mix(c.dark_value), mix(c.dark_min_chroma_deg);
+    mix(c.dark_value), mix(c.dark_min_chroma_deg), mix(c.core_min_chroma_deg);
   }
   return h;
 }
@@ -76,6 +76,7 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
   if (!table_.empty() && gains_rgb == gains_ && hash == classes_hash_) return;
   table_.assign(size_t{1} << (3 * kBits), 0);
   opponent_.assign(size_t{1} << (3 * kBits), 0);
+  core_.assign(size_t{1} << (3 * kBits), 0);
   const double step = 256.0 / kLevels;
   const std::vector<double> ref_hues = RefHues(classes);
   for (int qb = 0; qb < kLevels; ++qb) {
@@ -87,7 +88,10 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
         const double g = std::min(1.0, (qg + 0.5) * step / 255.0 * gains_rgb[1]);
         const double b = std::min(1.0, (qb + 0.5) * step / 255.0 * gains_rgb[2]);
         const int index = (qb << (2 * kBits)) | (qg << kBits) | qr;
-        table_[index] = static_cast<uint8_t>(Classify(classes, ref_hues, r, g, b));
+        const int label = Classify(classes, ref_hues, r, g, b);
+        table_[index] = static_cast<uint8_t>(label);
+        core_[index] =
+            label > 0 && ToHueChroma(r, g, b).chroma_deg >= classes[label - 1].core_min_chroma_deg;
         const double x = r - 0.5 * (g + b), y = (std::sqrt(3.0) / 2.0) * (g - b);
         opponent_[index] = static_cast<uint8_t>(std::min(255.0, 255.0 * std::hypot(x, y) + 0.5));
       }

@@ -45,10 +45,13 @@ class ColourLut {
   // the grey axis, 255 = 1. It is linear in the mixing fraction when a pixel mixes a colour
   // with white or grey, so the ratio to a brick's interior value is the pixel's coverage.
   const uint8_t* opponent() const { return opponent_.data(); }
+  // Per quantised colour: 1 when it is in a class and at least its core_min_chroma_deg.
+  const uint8_t* core() const { return core_.data(); }
 
  private:
   std::vector<uint8_t> table_;
   std::vector<uint8_t> opponent_;
+  std::vector<uint8_t> core_;
   std::array<float, 3> gains_{-1, -1, -1};
   size_t classes_hash_ = 0;
 };

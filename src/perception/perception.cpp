@@ -17,7 +17,7 @@ struct Perception::Workspace {
   ColourLut lut;
   cv::Mat labels;       // coarse class labels
   cv::Mat coarse_mask;  // one class at coarse resolution
-  cv::Mat fine_mask, gate, blob;
+  cv::Mat fine_mask, fine_core, gate, blob;
   std::vector<std::vector<cv::Point>> coarse_contours, fine_contours, part_contours;
   std::vector<int> samples;
   perception::SplitBuffers split;
@@ -60,16 +60,23 @@ void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& lab
   }
 }
 
-// Full-resolution mask of one class inside rect of the image.
+// Full-resolution mask of one class inside rect of the image; core: 255 where the pixel is
+// also saturated enough for the class's core.
 void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, int label,
-              cv::Mat& mask) {
+              cv::Mat& mask, cv::Mat& core) {
   mask.create(rect.size(), CV_8U);
+  core.create(rect.size(), CV_8U);
   const uint8_t* table = lut.data();
+  const uint8_t* strong = lut.core();
   for (int y = 0; y < rect.height; ++y) {
     const uint8_t* p = bgr.ptr<uint8_t>(rect.y + y) + 3 * rect.x;
     uint8_t* out = mask.ptr<uint8_t>(y);
+    uint8_t* c = core.ptr<uint8_t>(y);
     for (int x = 0; x < rect.width; ++x, p += 3) {
-      out[x] = table[ColourLut::Index(p[0], p[1], p[2])] == label ? 255 : 0;
+      const int i = ColourLut::Index(p[0], p[1], p[2]);
+      const bool in = table[i] == label;
+      out[x] = in ? 255 : 0;
+      c[x] = in && strong[i] ? 255 : 0;
     }
   }
 }
@@ -176,7 +183,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
       const cv::Rect box = cv::Rect(result.crop.x + f * cb.x - pad, result.crop.y + f * cb.y - pad,
                                     f * cb.width + 2 * pad, f * cb.height + 2 * pad) &
                            result.crop;
-      FineMask(bgr, box, ws.lut, label, ws.fine_mask);
+      FineMask(bgr, box, ws.lut, label, ws.fine_mask, ws.fine_core);
       ws.gate = cv::Mat::zeros(box.size(), CV_8U);
       for (cv::Point& p : coarse) {
         p = cv::Point(result.crop.x + f * p.x + f / 2 - box.x,
@@ -193,6 +200,16 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
         if (area < 0.5 * min_area) continue;
         ws.blob = cv::Mat::zeros(box.size(), CV_8U);
         cv::drawContours(ws.blob, ws.fine_contours, int(fi), 255, cv::FILLED);
+        if (config_.colours[k].core_min_chroma_deg > 0) {
+          const int n_core = cv::countNonZero(ws.fine_core & ws.blob);
+          if (n_core < std::max(6.0, 0.1 * area)) {
+            const cv::Rect r = cv::boundingRect(ws.fine_contours[fi]);
+            result.rejected.push_back({config_.colours[k].name, box.x + r.x + 0.5 * r.width,
+                                       box.y + r.y + 0.5 * r.height, area,
+                                       "too grey: no saturated core (a tinted shadow?) "});
+            continue;
+          }
+        }
         // 5. Split touching bricks, then fit, measure and check each part.
         const std::vector<cv::Mat> parts =
             perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split);

@@ -68,7 +68,7 @@ void CheckKeys(const YAML::Node& map, const std::set<std::string>& known, const 
 ColourClass ParseColour(const YAML::Node& n, const std::string& path) {
   CheckKeys(n,
             {"name", "rgb", "hue_tolerance_deg", "min_chroma_deg", "min_value", "dark_value",
-             "dark_min_chroma_deg"},
+             "dark_min_chroma_deg", "core_min_chroma_deg"},
             "colour", path);
   ThrowUnless(n["name"].IsScalar(), Where(path, n) + ": colour needs a 'name'");
   ColourClass c;
@@ -84,6 +84,8 @@ ColourClass ParseColour(const YAML::Node& n, const std::string& path) {
   if (n["dark_value"]) c.dark_value = Number(n["dark_value"], "dark_value", path);
   if (n["dark_min_chroma_deg"])
     c.dark_min_chroma_deg = Number(n["dark_min_chroma_deg"], "dark_min_chroma_deg", path);
+  if (n["core_min_chroma_deg"])
+    c.core_min_chroma_deg = Number(n["core_min_chroma_deg"], "core_min_chroma_deg", path);
   ThrowUnless(c.hue_tolerance_deg > 0 && c.hue_tolerance_deg < 180,
               Where(path, n) + ": hue_tolerance_deg must be in (0, 180)");
   return c;
@@ -98,12 +100,13 @@ PerceptionConfig DefaultPerceptionConfig() {
   // of chroma) and on the real photographs, whose white-balanced blue peaks at -138..-144
   // while rendered blue peaks at -152..-158. Blue's reference hue sits between them (-147,
   // accepting -160..-134), which leaves cyan 9 deg outside instead of inside a symmetric
-  // tolerance around the palette blue.
+  // tolerance around the palette blue. Blue needs chroma >= 10 (>= 22 below value 0.45):
+  // rendered black plastic (chroma 12-17, value ~0.22) and grey shadows tinted blue by white
+  // balance against a warm-lit table (chroma 8-10) are not blue; real blue reads 17-33, washed
+  // out by glare 11-14. A blue blob needs a core of pixels at chroma >= 12 (see ColourClass).
   c.colours = {
       {"red", {0.706, 0.0, 0.0}, 14.0, 8.0, 0.10, 0.5, 8.0},
-      // Dark pixels must be clearly coloured to be blue: the palette's black is a blue-grey
-      // (14 deg of chroma, hue -157) and a black brick renders at about 12 deg.
-      {"blue", {0.0, 0.296, 0.651}, 13.0, 6.0, 0.10, 0.45, 22.0},
+      {"blue", {0.0, 0.296, 0.651}, 13.0, 10.0, 0.10, 0.45, 22.0, 12.0},
   };
   c.family = FamilyPreset("lego");
   return c;
