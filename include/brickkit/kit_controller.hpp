@@ -14,10 +14,12 @@
 
 #include "brickkit/backend.hpp"
 #include "brickkit/cell_config.hpp"
+#include "brickkit/decision_log.hpp"
 #include "brickkit/kinematics.hpp"
 #include "brickkit/order.hpp"
 #include "brickkit/perception.hpp"
 #include "brickkit/report.hpp"
+#include "brickkit/target_choice.hpp"
 
 namespace brickkit {
 
@@ -25,6 +27,8 @@ struct KitRunOptions {
   bool cobot = false;                // TCP at most cell.cobot_tcp_speed
   std::string frames_dir;            // annotated detection images, if set
   std::ostream* progress = nullptr;  // one line per pick
+  // If set: told every frame used and every decision taken (brickkit run --record).
+  DecisionObserver* observer = nullptr;
 };
 
 class KitController {
@@ -37,10 +41,6 @@ class KitController {
   Report Run(const Order& order, const KitRunOptions& options);
 
  private:
-  struct Target;
-  // How to take brick `b`: across its width or (a short brick) its length, at the usual or a
-  // tight opening: the first with nothing under the pads in the last frame's depth.
-  Target ChooseGrasp(const Brick& b) const;
   // Whether every detection that touched target `t` is still on the table (or hidden from
   // the camera), from a new image.
   bool TouchingStayed(const Target& t, const KitRunOptions& options);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "brickkit/cell_config.hpp"
+#include "brickkit/decision_log.hpp"
 #include "brickkit/faults.hpp"
 #include "brickkit/kinematics.hpp"
 #include "brickkit/order.hpp"
@@ -40,6 +41,8 @@ struct TrialSpec {
   // controller's configuration) finds in it (e.g. for a live viewer). Detection runs once more
   // for it; the controller's own result is not touched.
   std::function<void(const Frame&, const DetectionResult&)> on_detection;
+  // If set: told every frame the controller uses and every decision (run --record).
+  DecisionObserver* observer = nullptr;
 };
 
 struct TrialResult {

@@ -32,16 +32,6 @@ constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maxi
 // TCP height above the bin floor at the release: the held brick's underside is ~12 mm below
 // the TCP and the pads 9 mm, so it is let go about 1.5 cm above the floor.
 constexpr double kReleaseAboveFloor = 0.028;
-// Finger openings at a grasp: the grasped side plus this much (room for the pose's error), or,
-// when a neighbour stands where a finger would come down, the tighter one.
-constexpr double kOpeningRoom = 0.024, kTightOpeningRoom = 0.014;  // m
-// A brick whose long side is at most this can also be taken across its length.
-constexpr double kMaxAcrossLength = 0.040;  // m
-constexpr double kPadReach = 0.009;         // m, the pads reach this far below the TCP
-
-// Colours in the order they are picked: red, then blue, then the rest by name.
-int ColourRank(const std::string& c) { return c == "red" ? 0 : c == "blue" ? 1 : 2; }
-
 // Positions in B of the chain's joints and tip at q (for masking the arm out of the images).
 std::vector<Eigen::Vector3d> ArmPoints(const Chain& chain, const JointVector& q) {
   std::vector<Eigen::Vector3d> points = {Eigen::Vector3d::Zero()};
@@ -61,83 +51,7 @@ double DistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
   return (a + t * ab - p).norm();
 }
 
-// Whether the measured top face of `b` is that of the family member perception matched.
-bool MeasuredAsOneBrick(const Brick& b) {
-  constexpr double kSideTolerance = 0.004;  // m; a stud's pitch is 8 mm
-  if (b.size.empty()) return false;
-  try {
-    const auto size = BrickSizeByName(b.size);
-    return std::abs(b.length - size.length) <= kSideTolerance &&
-           std::abs(b.width - size.width) <= kSideTolerance;
-  } catch (const InputError&) {
-    return false;
-  }
-}
-
-// Whether the top of `b` (from depth) is where a brick lying on the table has it: at the
-// brick's height when flat; on its side, the face seen is its height wide and its top is at
-// its width (7.8 or 15.8 mm).
-bool RestsOnTable(const Brick& b) {
-  const double top = b.centre_B.z();
-  if (std::abs(top - kBrickHeight) <= 0.004) return true;
-  if (std::abs(b.width - kBrickHeight) > 0.002) return false;
-  for (const char* size : {"1x2", "2x2"})
-    if (std::abs(top - BrickSizeByName(size).width) <= 0.003) return true;
-  return false;
-}
-
-// Where in the bin the k-th brick is released: a 3 x 4 grid of slots (bricks lie along x,
-// the fingers close along y), so that bricks do not pile up where perception could not count
-// them. The first six are the grid's black squares, none beside another; the next six come
-// down between them. Past twelve, the grid is used again.
-Eigen::Vector2d BinSlot(const CellConfig& c, int k) {
-  const double sx = 0.64 * c.bin_inner_half.x(), sy = 0.62 * c.bin_inner_half.y();
-  const int i = k % 12;
-  const int row = (i % 6) / 2;                         // along x: 0, 1, 2
-  const int column = 2 * (i % 2) + (row + i / 6) % 2;  // along y: 0 .. 3
-  return c.bin_centre + Eigen::Vector2d((row - 1) * sx, (column - 1.5) * sy / 1.5);
-}
-
 }  // namespace
-
-struct KitController::Target {
-  Brick brick;
-  double width = 0;    // m, the side the fingers close on: the expected width at the grasp
-  double yaw = 0;      // rad, TCP yaw (the brick's yaw, or a quarter turn from it)
-  double opening = 0;  // m, finger opening before the descent
-  bool clear = true;   // no obstacle seen under the pads
-  // Centres (x, y in B) of the detections of its colour that touch it: if one of them leaves
-  // the table with it, the fingers hold more than this brick.
-  std::vector<Eigen::Vector2d> touching;
-};
-
-KitController::Target KitController::ChooseGrasp(const Brick& b) const {
-  double width = b.width, length = b.length;
-  try {
-    if (!b.size.empty()) {
-      const auto size = BrickSizeByName(b.size);
-      width = size.width;
-      length = size.length;
-    }
-  } catch (const InputError&) {
-  }
-  const double pad_bottom = b.centre_B.z() + 0.001 - kPadReach;
-  Target first;
-  bool have_first = false;
-  for (int quarter = 0; quarter < 2; ++quarter) {
-    if (quarter == 1 && length > kMaxAcrossLength) break;
-    const double side = quarter == 0 ? width : length;
-    const double yaw = std::fmod(b.yaw + quarter * M_PI / 2, M_PI);
-    for (double room : {kOpeningRoom, kTightOpeningRoom}) {
-      Target t{b, side, yaw, std::min(0.08, side + room), true, {}};
-      const auto highest = HighestUnderPads(last_frame_, b.centre_B.head<2>(), yaw, t.opening);
-      t.clear = !highest || *highest < std::max(0.001, pad_bottom);
-      if (t.clear) return t;
-      if (!have_first) first = t, have_first = true;
-    }
-  }
-  return first;  // nothing clear: the plain grasp, marked as obstructed
-}
 
 KitController::KitController(Backend backend, const Chain& chain, CellConfig cell,
                              Perception perception, std::function<void(double)> wait)
@@ -150,6 +64,8 @@ KitController::KitController(Backend backend, const Chain& chain, CellConfig cel
 DetectionResult KitController::Perceive(const KitRunOptions& options, const std::string& tag) {
   last_frame_ = backend_.camera->Capture();
   DetectionResult result = perception_.Detect(last_frame_);
+  if (options.observer != nullptr)
+    options.observer->OnFrame(tag, last_frame_, backend_.arm->state().q, &result);
   if (!options.frames_dir.empty()) {
     cv::Mat drawn = last_frame_.bgr.clone();
     perception::Annotate(drawn, result);
@@ -328,10 +244,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   const double t0 = backend_.arm->state().time_s;
   auto now = [&] { return backend_.arm->state().time_s; };
 
-  PickMotionOptions motion;
-  motion.hover_z = cell_.clearance_z;
-  motion.bin_release_z = std::max(0.12, cell_.bin_floor_z + 0.10);
-  motion.motion.cobot = options.cobot;
+  PickMotionOptions motion = KitPickMotion(cell_, options.cobot);
 
   // The bin is seen only when the arm is not above it: a release is verified by the next image
   // taken with the arm elsewhere (over the next brick, or at home at the end).
@@ -357,6 +270,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   auto verify_bin = [&](bool final) {
     if (pending.empty() && !final) return;
     const Order counted = CountBin(Perceive(options, final ? "bin_final" : "bin"));
+    if (options.observer != nullptr) options.observer->OnBinCount(final, counted);
     bool all_seen = true;
     for (const auto& [c, n] : pending)
       all_seen = all_seen && counted.count(c) && counted.at(c) >= in_bin[c] + n;
@@ -418,13 +332,21 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     pick.phases_s["perceive"] = Since(phase_start);
 
     // A person in the cell: a protective stop until the way is clear.
-    if (HazardIn(last_frame_)) {
+    const bool hazard = HazardIn(last_frame_);
+    if (options.observer != nullptr) options.observer->OnHazard(hazard);
+    if (hazard) {
       ++report.protective_stops;
       const double stop_start = now();
       bool clear = false;
       while (now() - stop_start < cell_.wait_s) {
         wait_(0.25);
-        if (!HazardIn(backend_.camera->Capture())) {
+        const Frame look = backend_.camera->Capture();
+        const bool still = HazardIn(look);
+        if (options.observer != nullptr) {
+          options.observer->OnFrame("hazard", look, backend_.arm->state().q, nullptr);
+          options.observer->OnHazard(still);
+        }
+        if (!still) {
           clear = true;
           break;
         }
@@ -436,35 +358,12 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       continue;
     }
 
-    // Candidates: graspable bricks of a colour still needed, inside the fence, not in the bin.
-    const Order need = remaining();
-    std::vector<Target> candidates;
-    for (const Brick& b : seen.bricks) {
-      if (!b.has_pose || !b.graspable || b.score < cell_.min_score) continue;
-      if (!need.count(b.colour)) continue;
-      const Eigen::Vector2d xy = b.centre_B.head<2>();
-      // The fence in height too: a brick's top lies within a few centimetres of the table.
-      if (b.centre_B.z() < -0.01 || b.centre_B.z() > 0.06) continue;
-      if ((xy.array() < cell_.fence_min.array()).any() ||
-          (xy.array() > cell_.fence_max.array()).any())
-        continue;
-      // One brick of the family, as measured: a blob matched to no size, or whose sides are
-      // off its size's (two bricks end to end read as a longer one), may be several bricks
-      // and would put them all in the kit.
-      if (!MeasuredAsOneBrick(b)) continue;
-      // Seen in depth, a brick rests on the table (flat or on its side), not on something
-      // else (a tool, another brick) that it would bring along.
-      if (!last_frame_.depth.empty() && !RestsOnTable(b)) continue;
-      bool blocked = false;
-      for (const Eigen::Vector2d& g : given_up) blocked = blocked || (g - xy).norm() < 0.01;
-      if (blocked) continue;
-      candidates.push_back(ChooseGrasp(b));
-      for (const Brick& o : seen.bricks)
-        if (&o != &b && o.has_pose && o.colour == b.colour &&
-            (o.centre_B - b.centre_B).head<2>().norm() < 0.5 * (o.length + b.length) + 0.006)
-          candidates.back().touching.push_back(o.centre_B.head<2>());
-    }
-    if (candidates.empty()) {
+    // Candidates and the target (src/control/target_choice.cpp, shared with brickkit replay).
+    const ChoiceInputs choice_inputs{
+        remaining(), given_up, ForwardKinematics(chain_, backend_.arm->state().q).translation()};
+    const TargetChoice choice = ChooseTarget(seen, last_frame_, cell_, choice_inputs);
+    if (options.observer != nullptr) options.observer->OnChoice(choice_inputs, choice);
+    if (choice.candidates.empty()) {
       if (home_needed) {
         // The arm, up by the bin, can hide much of the table: look again from out of view.
         MotionOptions mo;
@@ -483,30 +382,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       wait_(0.5);  // a person may add bricks
       continue;
     }
-    const int best_rank = ColourRank(std::min_element(candidates.begin(), candidates.end(),
-                                                      [](const Target& a, const Target& b) {
-                                                        return ColourRank(a.brick.colour) <
-                                                               ColourRank(b.brick.colour);
-                                                      })
-                                         ->brick.colour);
-    const Eigen::Vector3d tcp = ForwardKinematics(chain_, backend_.arm->state().q).translation();
-    // Bricks with room for the fingers first; among those the strategy decides.
-    const bool any_clear = std::any_of(candidates.begin(), candidates.end(), [&](const Target& t) {
-      return t.clear && ColourRank(t.brick.colour) == best_rank;
-    });
-    const Target* target = nullptr;
-    for (const Target& t : candidates) {
-      if (ColourRank(t.brick.colour) != best_rank || (any_clear && !t.clear)) continue;
-      if (target == nullptr) {
-        target = &t;
-        continue;
-      }
-      const bool better = cell_.strategy == "nearest"
-                              ? (t.brick.centre_B - tcp).head<2>().norm() <
-                                    (target->brick.centre_B - tcp).head<2>().norm()
-                              : t.brick.u < target->brick.u;  // left-most in the camera image
-      if (better) target = &t;
-    }
+    const Target* target = choice.target();
     const Brick& b = target->brick;
     const Eigen::Vector2d xy = b.centre_B.head<2>();
     if ((xy - last_target).norm() < 0.01) {
@@ -524,8 +400,10 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
     const Eigen::Vector3d grasp(b.centre_B.x(), b.centre_B.y(), b.centre_B.z() + 0.001);
     pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
-    const PickPlan plan =
-        PlanPicks(chain_, backend_.arm->state().q, {{grasp, target->yaw}}, motion);
+    const JointVector q_plan = backend_.arm->state().q;
+    const PickPlan plan = PlanPicks(chain_, q_plan, {{grasp, target->yaw}}, motion);
+    if (options.observer != nullptr)
+      options.observer->OnPlan(q_plan, {grasp, target->yaw}, placed, motion, plan);
     pick.phases_s["plan"] = Since(phase_start);
     if (!plan.ok()) {
       report.errors.push_back("cannot plan a pick of the " + b.colour + " brick at (" +
@@ -560,6 +438,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     const double width = backend_.gripper->state().width;
     const bool width_ok =
         std::abs(width - target->width) <= std::max(cell_.epsilon_inner, cell_.epsilon_outer);
+    if (options.observer != nullptr) options.observer->OnGrasp(grasped, width, width_ok);
     pick.phases_s["grasp"] = now() - ts;
     ts = now();
     if (!grasped || !width_ok) {

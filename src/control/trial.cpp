@@ -84,6 +84,7 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
   options.cobot = spec.cobot;
   options.frames_dir = spec.frames_dir;
   options.progress = spec.progress;
+  options.observer = spec.observer;
   Report& report = result.report;
   try {
     report = controller.Run(spec.order, options);

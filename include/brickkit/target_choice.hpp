@@ -1,0 +1,62 @@
+// Which brick to pick next, and how to take it: the decision KitController::Run makes after
+// each look at the table, as a free function of what was seen so that `brickkit replay` can
+// make it again on a recorded frame.
+//
+// Candidates: graspable bricks (score >= cell.min_score) of a colour still needed, inside the
+// fence (in height too), measured as one family member, resting on the table (when the frame
+// has depth), not where a pick was given up. Among them: red before blue before the rest;
+// those with room for the fingers first; then the cell's strategy (left-most in the image, or
+// nearest to the TCP).
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "brickkit/cell_config.hpp"
+#include "brickkit/frame.hpp"
+#include "brickkit/order.hpp"
+#include "brickkit/perception.hpp"
+#include "brickkit/pick_motion.hpp"
+
+namespace brickkit {
+
+// A brick and how to take it.
+struct Target {
+  Brick brick;
+  double width = 0;    // m, the side the fingers close on: the expected width at the grasp
+  double yaw = 0;      // rad, TCP yaw (the brick's yaw, or a quarter turn from it)
+  double opening = 0;  // m, finger opening before the descent
+  bool clear = true;   // no obstacle seen under the pads
+  // Centres (x, y in B) of the detections of its colour that touch it: if one of them leaves
+  // the table with it, the fingers hold more than this brick.
+  std::vector<Eigen::Vector2d> touching;
+};
+
+// What the choice depends on besides the image.
+struct ChoiceInputs {
+  Order need;                                       // bricks still to pick, per colour
+  std::vector<Eigen::Vector2d> given_up;            // places (x, y in B) where a pick was given up
+  Eigen::Vector3d tcp_B = Eigen::Vector3d::Zero();  // the TCP when the frame was taken
+};
+
+struct TargetChoice {
+  std::vector<Target> candidates;
+  int chosen = -1;  // index into candidates; -1 when there is none
+  const Target* target() const { return chosen < 0 ? nullptr : &candidates[chosen]; }
+};
+
+// How to take brick `b`: across its width or (a short brick) its length, at the usual or a
+// tight opening: the first with nothing under the pads in the frame's depth.
+Target ChooseGrasp(const Brick& b, const Frame& frame);
+
+// The next target among the detections `seen` in `frame`.
+TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const CellConfig& cell,
+                          const ChoiceInputs& inputs);
+
+// Where in the bin the k-th released brick is let go (x, y in B).
+Eigen::Vector2d BinSlot(const CellConfig& cell, int k);
+
+// The pick motion's options for this cell (bin_B is set per pick from BinSlot).
+PickMotionOptions KitPickMotion(const CellConfig& cell, bool cobot);
+
+}  // namespace brickkit

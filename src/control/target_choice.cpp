@@ -1,0 +1,151 @@
+#include "brickkit/target_choice.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brickkit/brick_family.hpp"
+#include "brickkit/errors.hpp"
+#include "control/grasp_clearance.hpp"
+
+namespace brickkit {
+
+namespace {
+
+// Finger openings at a grasp: the grasped side plus this much (room for the pose's error), or,
+// when a neighbour stands where a finger would come down, the tighter one.
+constexpr double kOpeningRoom = 0.024, kTightOpeningRoom = 0.014;  // m
+// A brick whose long side is at most this can also be taken across its length.
+constexpr double kMaxAcrossLength = 0.040;  // m
+constexpr double kPadReach = 0.009;         // m, the pads reach this far below the TCP
+
+// Colours in the order they are picked: red, then blue, then the rest by name.
+int ColourRank(const std::string& c) { return c == "red" ? 0 : c == "blue" ? 1 : 2; }
+
+// Whether the measured top face of `b` is that of the family member perception matched.
+bool MeasuredAsOneBrick(const Brick& b) {
+  constexpr double kSideTolerance = 0.004;  // m; a stud's pitch is 8 mm
+  if (b.size.empty()) return false;
+  try {
+    const auto size = BrickSizeByName(b.size);
+    return std::abs(b.length - size.length) <= kSideTolerance &&
+           std::abs(b.width - size.width) <= kSideTolerance;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+// Whether the top of `b` (from depth) is where a brick lying on the table has it: at the
+// brick's height when flat; on its side, the face seen is its height wide and its top is at
+// its width (7.8 or 15.8 mm).
+bool RestsOnTable(const Brick& b) {
+  const double top = b.centre_B.z();
+  if (std::abs(top - kBrickHeight) <= 0.004) return true;
+  if (std::abs(b.width - kBrickHeight) > 0.002) return false;
+  for (const char* size : {"1x2", "2x2"})
+    if (std::abs(top - BrickSizeByName(size).width) <= 0.003) return true;
+  return false;
+}
+
+}  // namespace
+
+Target ChooseGrasp(const Brick& b, const Frame& frame) {
+  double width = b.width, length = b.length;
+  try {
+    if (!b.size.empty()) {
+      const auto size = BrickSizeByName(b.size);
+      width = size.width;
+      length = size.length;
+    }
+  } catch (const InputError&) {
+  }
+  const double pad_bottom = b.centre_B.z() + 0.001 - kPadReach;
+  Target first;
+  bool have_first = false;
+  for (int quarter = 0; quarter < 2; ++quarter) {
+    if (quarter == 1 && length > kMaxAcrossLength) break;
+    const double side = quarter == 0 ? width : length;
+    const double yaw = std::fmod(b.yaw + quarter * M_PI / 2, M_PI);
+    for (double room : {kOpeningRoom, kTightOpeningRoom}) {
+      Target t{b, side, yaw, std::min(0.08, side + room), true, {}};
+      const auto highest = HighestUnderPads(frame, b.centre_B.head<2>(), yaw, t.opening);
+      t.clear = !highest || *highest < std::max(0.001, pad_bottom);
+      if (t.clear) return t;
+      if (!have_first) first = t, have_first = true;
+    }
+  }
+  return first;  // nothing clear: the plain grasp, marked as obstructed
+}
+
+TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const CellConfig& cell,
+                          const ChoiceInputs& inputs) {
+  TargetChoice choice;
+  std::vector<Target>& candidates = choice.candidates;
+  for (const Brick& b : seen.bricks) {
+    if (!b.has_pose || !b.graspable || b.score < cell.min_score) continue;
+    if (!inputs.need.count(b.colour)) continue;
+    const Eigen::Vector2d xy = b.centre_B.head<2>();
+    // The fence in height too: a brick's top lies within a few centimetres of the table.
+    if (b.centre_B.z() < -0.01 || b.centre_B.z() > 0.06) continue;
+    if ((xy.array() < cell.fence_min.array()).any() || (xy.array() > cell.fence_max.array()).any())
+      continue;
+    // One brick of the family, as measured: a blob matched to no size, or whose sides are
+    // off its size's (two bricks end to end read as a longer one), may be several bricks
+    // and would put them all in the kit.
+    if (!MeasuredAsOneBrick(b)) continue;
+    // Seen in depth, a brick rests on the table (flat or on its side), not on something
+    // else (a tool, another brick) that it would bring along.
+    if (!frame.depth.empty() && !RestsOnTable(b)) continue;
+    bool blocked = false;
+    for (const Eigen::Vector2d& g : inputs.given_up) blocked = blocked || (g - xy).norm() < 0.01;
+    if (blocked) continue;
+    candidates.push_back(ChooseGrasp(b, frame));
+    for (const Brick& o : seen.bricks)
+      if (&o != &b && o.has_pose && o.colour == b.colour &&
+          (o.centre_B - b.centre_B).head<2>().norm() < 0.5 * (o.length + b.length) + 0.006)
+        candidates.back().touching.push_back(o.centre_B.head<2>());
+  }
+  if (candidates.empty()) return choice;
+  int best_rank = 2;
+  for (const Target& t : candidates) best_rank = std::min(best_rank, ColourRank(t.brick.colour));
+  // Bricks with room for the fingers first; among those the strategy decides.
+  const bool any_clear = std::any_of(candidates.begin(), candidates.end(), [&](const Target& t) {
+    return t.clear && ColourRank(t.brick.colour) == best_rank;
+  });
+  for (int i = 0; i < static_cast<int>(candidates.size()); ++i) {
+    const Target& t = candidates[i];
+    if (ColourRank(t.brick.colour) != best_rank || (any_clear && !t.clear)) continue;
+    if (choice.chosen < 0) {
+      choice.chosen = i;
+      continue;
+    }
+    const Target& best = candidates[choice.chosen];
+    const bool better = cell.strategy == "nearest"
+                            ? (t.brick.centre_B - inputs.tcp_B).head<2>().norm() <
+                                  (best.brick.centre_B - inputs.tcp_B).head<2>().norm()
+                            : t.brick.u < best.brick.u;  // left-most in the camera image
+    if (better) choice.chosen = i;
+  }
+  return choice;
+}
+
+Eigen::Vector2d BinSlot(const CellConfig& c, int k) {
+  // A 3 x 4 grid of slots (bricks lie along x, the fingers close along y), so that bricks do
+  // not pile up where perception could not count them. The first six are the grid's black
+  // squares, none beside another; the next six come down between them. Past twelve, the grid
+  // is used again.
+  const double sx = 0.64 * c.bin_inner_half.x(), sy = 0.62 * c.bin_inner_half.y();
+  const int i = k % 12;
+  const int row = (i % 6) / 2;                         // along x: 0, 1, 2
+  const int column = 2 * (i % 2) + (row + i / 6) % 2;  // along y: 0 .. 3
+  return c.bin_centre + Eigen::Vector2d((row - 1) * sx, (column - 1.5) * sy / 1.5);
+}
+
+PickMotionOptions KitPickMotion(const CellConfig& cell, bool cobot) {
+  PickMotionOptions motion;
+  motion.hover_z = cell.clearance_z;
+  motion.bin_release_z = std::max(0.12, cell.bin_floor_z + 0.10);
+  motion.motion.cobot = cobot;
+  return motion;
+}
+
+}  // namespace brickkit
