@@ -22,6 +22,8 @@ constexpr Subcommand kSubcommands[] = {
      "many seeded kits in parallel, with faults: trials, summary, HTML report"},
     {"calibrate", brickkit::cli::CalibrateMain,
      "camera intrinsics and pose X_BC from images of a ChArUco board"},
+    {"replay", brickkit::cli::ReplayMain,
+     "today's perception and planner on a recording (run --record): what decides differently"},
 };
 
 int Usage(std::ostream& out) {

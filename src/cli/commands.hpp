@@ -10,5 +10,6 @@ int RunMain(int argc, char** argv);
 int DetectMain(int argc, char** argv);
 int CampaignMain(int argc, char** argv);
 int CalibrateMain(int argc, char** argv);
+int ReplayMain(int argc, char** argv);
 
 }  // namespace brickkit::cli

@@ -2,6 +2,7 @@
 //              [--seed S] [--backend sim|franka] [--speed full|cobot] [--report FILE.json]
 //              [--video FILE.mp4] [--frames DIR] [--faults SPEC] [--wait SECONDS]
 //              [--strategy leftmost|nearest] [--cell FILE] [--view [--view-screenshot FILE.png]]
+//              [--record DIR]
 #include <unistd.h>
 
 #include <chrono>
@@ -14,6 +15,7 @@
 #include "brickkit/franka_backend.hpp"
 #include "brickkit/kit_controller.hpp"
 #include "brickkit/paths.hpp"
+#include "brickkit/recording.hpp"
 #include "brickkit/sim_backend.hpp"
 #include "brickkit/trial.hpp"
 #include "cli/cli_util.hpp"
@@ -40,7 +42,7 @@ int RunMain(int argc, char** argv) {
   std::string scene_file, order_file, seed_text = "0", backend = "sim", speed = "full";
   std::string report_file, video_file, frames_dir, faults_text, wait_text, strategy;
   std::string cell_file = ProjectPath("config/cell.yaml");
-  std::string red_text, blue_text, screenshot_file;
+  std::string red_text, blue_text, screenshot_file, record_dir;
   bool view = false;
   std::vector<std::string> wants;
   app.add_option("--scene", scene_file, "scene file: the cell's layout (and the sim world)")
@@ -62,6 +64,8 @@ int RunMain(int argc, char** argv) {
   app.add_flag("--view", view, "watch the run in a window (MuJoCo view and the camera's image)");
   app.add_option("--view-screenshot", screenshot_file,
                  "save the window's last frame (.png) when the run ends (with --view)");
+  app.add_option("--record", record_dir,
+                 "record every frame, the joints and every decision into DIR (brickkit replay)");
 
   return RunCommand(app, argc, argv, [&]() -> int {
     // Everything is validated before anything moves.
@@ -132,6 +136,23 @@ int RunMain(int argc, char** argv) {
       CheckViewerAvailable();
     }
     if (!frames_dir.empty()) std::filesystem::create_directories(frames_dir);
+    // The recording is made in DIR.tmp and moved to DIR when the run has ended (any way).
+    std::unique_ptr<Recorder> recorder;
+    if (!record_dir.empty()) {
+      nlohmann::json run = {{"scene", scene_file}, {"scene_name", scene_spec.name},
+                            {"seed", seed},        {"order", order},
+                            {"speed", speed},      {"faults", faults_text}};
+      recorder = std::make_unique<Recorder>(record_dir, cell, speed == "cobot", backend, run);
+    }
+    auto finish_recording = [&](const Report& report, int code) {
+      if (!recorder) return;
+      recorder->Finish({{"exit_code", code},
+                        {"fulfilled", report.fulfilled},
+                        {"stop_reason", report.stop_reason},
+                        {"delivered", report.delivered},
+                        {"picks", report.picks.size()}});
+      std::cerr << "  recording: " << record_dir << "/ (" << recorder->frames() << " frames)\n";
+    };
 
     const Chain chain = Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"));
     if (backend == "franka") {
@@ -146,8 +167,17 @@ int RunMain(int argc, char** argv) {
       options.cobot = speed == "cobot";
       options.frames_dir = frames_dir;
       options.progress = &std::cerr;
-      const Report report = controller.Run(order, options);
+      options.observer = recorder.get();
+      Report report;
+      try {
+        report = controller.Run(order, options);
+      } catch (const BackendError&) {  // keep what was seen up to the fault
+        report.stop_reason = "backend fault";
+        finish_recording(report, 3);
+        throw;
+      }
       if (!report_file.empty()) WriteFileAtomically(report_file, ToJson(report).dump(2) + "\n");
+      finish_recording(report, report.fulfilled ? 0 : 1);
       return report.fulfilled ? 0 : 1;
     }
 
@@ -164,6 +194,7 @@ int RunMain(int argc, char** argv) {
     trial.cobot = speed == "cobot";
     trial.frames_dir = frames_dir;
     trial.progress = &std::cerr;
+    trial.observer = recorder.get();
     std::unique_ptr<VideoRecorder> video;
     std::unique_ptr<Viewer> viewer;
     if (view)
@@ -202,6 +233,7 @@ int RunMain(int argc, char** argv) {
     if (!video_file.empty()) std::cerr << "  video: " << video_file << "\n";
     if (!frames_dir.empty()) std::cerr << "  frames: " << frames_dir << "/\n";
     if (!screenshot_file.empty()) std::cerr << "  screenshot: " << screenshot_file << "\n";
+    finish_recording(report, code);
     return code;
   });
 }
