@@ -26,6 +26,8 @@ inline constexpr double kPadReach = 0.009;  // m, the Franka Hand's pads reach b
 // Whether the measured top face of `b` is that of the family member perception matched (each
 // side within 4 mm of its size's: two bricks end to end do not read as a longer one).
 bool MeasuredAsOneBrick(const Brick& b);
+// Whether perception saw `b` lying on its side (the face seen is its length by its height).
+bool OnItsSide(const Brick& b);
 
 struct Target {
   Brick brick;

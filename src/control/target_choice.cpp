@@ -22,13 +22,15 @@ int ColourRank(const std::string& c) { return c == "red" ? 0 : c == "blue" ? 1 :
 
 }  // namespace
 
+bool OnItsSide(const Brick& b) { return b.note == "on its side"; }
+
 bool MeasuredAsOneBrick(const Brick& b) {
   constexpr double kSideTolerance = 0.004;  // m; a stud's pitch is 8 mm
   if (b.size.empty()) return false;
   try {
     const auto size = BrickSizeByName(b.size);
     return std::abs(b.length - size.length) <= kSideTolerance &&
-           std::abs(b.width - size.width) <= kSideTolerance;
+           std::abs(b.width - (OnItsSide(b) ? size.height : size.width)) <= kSideTolerance;
   } catch (const InputError&) {
     return false;
   }
@@ -55,7 +57,7 @@ Target ChooseGrasp(const Brick& b, const Frame& frame) {
   try {
     if (!b.size.empty()) {
       const auto size = BrickSizeByName(b.size);
-      width = size.width;
+      width = OnItsSide(b) ? size.height : size.width;  // the fingers close on the face seen
       length = size.length;
     }
   } catch (const InputError&) {

@@ -280,9 +280,10 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   if (ctx.camera) {
     const CameraModel& cam = *ctx.camera;
     double z_top = cfg.table.z + TypicalHeight(cfg.family);
+    bool depth_top = false;  // z_top measured in depth, not assumed
     if (!ctx.depth.empty()) {
       const double z = TopHeightFromDepth(ctx.depth, cam, part, box);
-      if (std::isfinite(z) && z > cfg.table.z + 0.002) z_top = z;
+      if (std::isfinite(z) && z > cfg.table.z + 0.002) z_top = z, depth_top = true;
     }
     std::array<Eigen::Vector3d, 4> w;
     for (int i = 0; i < 4; ++i) {
@@ -319,7 +320,18 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     brick.yaw = yaw, brick.length = length, brick.width = width;
     if (auto uv = cam.Project(centre)) brick.u = uv->x(), brick.v = uv->y();
     double err = 0;
-    const int m = MatchFamily(cfg.family, length, width, cfg.size_tolerance, &err);
+    int m = MatchFamily(cfg.family, length, width, cfg.size_tolerance, &err);
+    // On its side (a brick a person let fall): the face seen is the brick's length by its
+    // height, and depth puts the top at the brick's width.
+    bool on_side = false;
+    if (m < 0 && depth_top)
+      for (size_t i = 0; i < cfg.family.size(); ++i) {
+        const FamilyMember& f = cfg.family[i];
+        const double e =
+            std::max(std::abs(length - f.length) / f.length, std::abs(width - f.height) / f.height);
+        if (e <= cfg.size_tolerance && std::abs(h - f.width) <= 0.003 && (m < 0 || e < err))
+          m = static_cast<int>(i), err = e, on_side = true;
+      }
     // Bricks of a cluster touch in a line with no visible seam: a rectangle whose sides are
     // a sum of family sides (plus the gaps) is that row of bricks.
     if (graspable && kind != PartKind::kConnected && fill >= 0.85 && (m < 0 || err > 0.15)) {
@@ -356,6 +368,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     }
     if (m >= 0) {
       brick.size = cfg.family[m].name;
+      if (on_side) brick.note = "on its side";
       size_factor = 1.0 - 0.5 * err / cfg.size_tolerance;
     } else if (graspable) {
       double largest_area = 0;
