@@ -10,6 +10,7 @@
 #include <functional>
 #include <iosfwd>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "brickkit/backend.hpp"
@@ -51,9 +52,10 @@ class KitController {
   // Pushes blob `b` with the closed fingers: one half along its long axis (`along`), or one
   // end across it. False if there is no free, reachable way to do it.
   bool PushBlob(const Brick& b, bool along, bool cobot, Report* report);
-  // Whether `b` could as well be two narrower bricks side by side that the cell holds, and has
-  // not been pushed yet to find out.
-  bool AmbiguousPair(const Brick& b) const;
+  // Whether `b` could as well be two bricks the cell holds, touching, and has not been pushed
+  // yet to find out: true, side by side (push one half along); false, end to end (push one end
+  // across); nullopt, it can only be itself.
+  std::optional<bool> PairProbe(const Brick& b) const;
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;

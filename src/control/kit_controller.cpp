@@ -148,16 +148,28 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
   return false;
 }
 
-bool KitController::AmbiguousPair(const Brick& b) const {
-  // A 2-wide brick whose 1-wide twin of the same length the cell also holds.
-  const char* twin = b.size == "2x4" ? "1x4" : b.size == "2x2" ? "1x2" : nullptr;
-  if (twin == nullptr) return false;
-  if (!cell_.stock.empty() &&
-      std::find(cell_.stock.begin(), cell_.stock.end(), twin) == cell_.stock.end())
-    return false;
+std::optional<bool> KitController::PairProbe(const Brick& b) const {
+  if (b.size.empty() || OnItsSide(b)) return std::nullopt;
   for (const Eigen::Vector2d& p : pushed_)
-    if ((p - b.centre_B.head<2>()).norm() < 0.045) return false;  // probed: it held together
-  return true;
+    if ((p - b.centre_B.head<2>()).norm() < 0.045) return std::nullopt;  // probed: held together
+  std::vector<BrickSize> stock;
+  for (const BrickSize& s : BrickFamily())
+    if (cell_.stock.empty() ||
+        std::find(cell_.stock.begin(), cell_.stock.end(), s.name) != cell_.stock.end())
+      stock.push_back(s);
+  const BrickSize& me = BrickSizeByName(b.size);
+  constexpr double kSame = 0.0012;  // m; two bricks touch with a fraction of a mm between
+  // Two of one size side by side: same length, half the width.
+  for (const BrickSize& s : stock)
+    if (std::abs(s.length - me.length) < kSame && std::abs(2 * s.width - me.width) < kSame)
+      return true;
+  // Two end to end: same width, lengths that add up.
+  for (const BrickSize& s : stock)
+    for (const BrickSize& t : stock)
+      if (std::abs(s.width - me.width) < kSame && std::abs(t.width - me.width) < kSame &&
+          std::abs(s.length + t.length - me.length) < kSame)
+        return false;
+  return std::nullopt;
 }
 
 bool KitController::PushBlob(const Brick& b, bool along, bool cobot, Report* report) {
@@ -468,9 +480,11 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       continue;
     }
     const Target* target = choice.target();
-    // Two 1-wide bricks side by side look like one 2-wide brick: push one half along its
-    // length first. One brick moves whole (and is then known to be one); a pair comes apart.
-    if (AmbiguousPair(target->brick) && PushBlob(target->brick, true, options.cobot, &report)) {
+    // Two bricks touching can look like one: two 1x4 side by side like a 2x4, a 2x4 and a 2x2
+    // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
+    // to be one), a pair comes apart.
+    if (const auto along = PairProbe(target->brick);
+        along && PushBlob(target->brick, *along, options.cobot, &report)) {
       home_needed = true;
       counted_at_home = false;
       continue;
