@@ -10,7 +10,7 @@ packages=(
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev
   clang-format ffmpeg
-  libglfw3-dev xvfb
+  libglfw3-dev xvfb xauth
 )
 
 missing=()
