@@ -1,4 +1,5 @@
 #include "brickkit/recording.hpp"
+#include "control/json_place.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -65,35 +66,6 @@ json PlanJson(const PickPlan& p) {
   return {{"ok", p.ok()}, {"failure", p.failure}, {"segments", segments}};
 }
 
-// Reading: every access names the file (and line) it came from.
-struct Source {
-  std::string file;
-  int line = 0;
-  std::string Where() const { return line > 0 ? file + ":" + std::to_string(line) : file; }
-  [[noreturn]] void Fail(const std::string& what) const { throw InputError(Where() + ": " + what); }
-  const json& Field(const json& j, const char* key) const {
-    if (!j.is_object() || !j.contains(key)) Fail(std::string("missing field '") + key + "'");
-    return j.at(key);
-  }
-  double Number(const json& j, const char* key) const {
-    const json& v = Field(j, key);
-    if (!v.is_number()) Fail(std::string("field '") + key + "' is not a number");
-    return v.get<double>();
-  }
-  template <int N>
-  Eigen::Matrix<double, N, 1> Vector(const json& j, const char* key) const {
-    const json& v = Field(j, key);
-    if (!v.is_array() || v.size() != N)
-      Fail(std::string("field '") + key + "' is not " + std::to_string(N) + " numbers");
-    Eigen::Matrix<double, N, 1> out;
-    for (int i = 0; i < N; ++i) {
-      if (!v[i].is_number()) Fail(std::string("field '") + key + "' is not numbers");
-      out[i] = v[i].get<double>();
-    }
-    return out;
-  }
-};
-
 }  // namespace
 
 json CellToJson(const CellConfig& c) {
@@ -120,7 +92,7 @@ json CellToJson(const CellConfig& c) {
 }
 
 CellConfig CellFromJson(const json& j, const std::string& where) {
-  const Source src{where};
+  const JsonPlace src{where};
   CellConfig c;
   c.grasp_force = src.Number(j, "grasp_force");
   c.max_tcp_speed = src.Number(j, "max_tcp_speed");
@@ -138,10 +110,10 @@ CellConfig CellFromJson(const json& j, const std::string& where) {
   c.wait_s = src.Number(j, "wait_s");
   c.bin_capacity = static_cast<int>(src.Number(j, "bin_capacity"));
   c.min_score = src.Number(j, "min_score");
-  c.fence_min = src.Vector<2>(j, "fence_min");
-  c.fence_max = src.Vector<2>(j, "fence_max");
-  c.bin_centre = src.Vector<2>(j, "bin_centre");
-  c.bin_inner_half = src.Vector<2>(j, "bin_inner_half");
+  c.fence_min = src.Vector(j, "fence_min", 2);
+  c.fence_max = src.Vector(j, "fence_max", 2);
+  c.bin_centre = src.Vector(j, "bin_centre", 2);
+  c.bin_inner_half = src.Vector(j, "bin_inner_half", 2);
   c.bin_floor_z = src.Number(j, "bin_floor_z");
   const json& home = src.Field(j, "home_q");
   if (!home.is_array()) src.Fail("field 'home_q' is not a list");

@@ -10,6 +10,7 @@
 #include "brickkit/errors.hpp"
 #include "brickkit/paths.hpp"
 #include "brickkit/recording.hpp"
+#include "control/json_place.hpp"
 
 namespace brickkit {
 
@@ -25,38 +26,6 @@ constexpr double kMetreTol = 1e-4;   // m
 constexpr double kAngleTol = 1e-3;   // rad
 constexpr double kScoreTol = 1e-3;   // score in [0, 1]
 constexpr double kSecondTol = 1e-3;  // s, a plan segment's duration
-
-struct Where {
-  std::string file;
-  int line = 0;
-  std::string str() const { return line > 0 ? file + ":" + std::to_string(line) : file; }
-  [[noreturn]] void Fail(const std::string& what) const { throw InputError(str() + ": " + what); }
-  const json& Field(const json& j, const char* key) const {
-    if (!j.is_object() || !j.contains(key)) Fail(std::string("missing field '") + key + "'");
-    return j.at(key);
-  }
-  double Number(const json& j, const char* key) const {
-    const json& v = Field(j, key);
-    if (!v.is_number()) Fail(std::string("field '") + key + "' is not a number");
-    return v.get<double>();
-  }
-  std::string String(const json& j, const char* key) const {
-    const json& v = Field(j, key);
-    if (!v.is_string()) Fail(std::string("field '") + key + "' is not a string");
-    return v.get<std::string>();
-  }
-  Eigen::VectorXd Vector(const json& j, const char* key, int n) const {
-    const json& v = Field(j, key);
-    if (!v.is_array() || static_cast<int>(v.size()) != n)
-      Fail(std::string("field '") + key + "' is not " + std::to_string(n) + " numbers");
-    Eigen::VectorXd out(n);
-    for (int i = 0; i < n; ++i) {
-      if (!v[i].is_number()) Fail(std::string("field '") + key + "' is not numbers");
-      out[i] = v[i].get<double>();
-    }
-    return out;
-  }
-};
 
 std::vector<json> ReadLines(const std::string& file) {
   std::ifstream in(file);
@@ -85,7 +54,7 @@ json Brief(const Brick& b) {
 }
 
 // Whether a recorded brick (JSON) is the brick today's perception reports.
-bool SameBrick(const json& r, const Brick& b, const Where& w) {
+bool SameBrick(const json& r, const Brick& b, const JsonPlace& w) {
   if (w.String(r, "colour") != b.colour || w.String(r, "size") != b.size) return false;
   if (w.Field(r, "graspable").get<bool>() != b.graspable) return false;
   if (std::abs(w.Number(r, "u") - b.u) > kPixelTol || std::abs(w.Number(r, "v") - b.v) > kPixelTol)
@@ -105,7 +74,7 @@ json TargetBrief(const Target& t) {
   return j;
 }
 
-json RecordedTargetBrief(const json& r, const Where& w) {
+json RecordedTargetBrief(const json& r, const JsonPlace& w) {
   json j = {{"colour", w.String(r, "colour")},
             {"size", w.String(r, "size")},
             {"u", w.Number(r, "u")},
@@ -119,7 +88,7 @@ json RecordedTargetBrief(const json& r, const Where& w) {
   return j;
 }
 
-bool SameTarget(const json& r, const Target& t, const Where& w) {
+bool SameTarget(const json& r, const Target& t, const JsonPlace& w) {
   return SameBrick(r, t.brick, w) && AngleDiff(w.Number(r, "grasp_yaw"), t.yaw) <= kAngleTol &&
          std::abs(w.Number(r, "opening") - t.opening) <= kMetreTol &&
          w.Field(r, "clear").get<bool>() == t.clear;
@@ -132,7 +101,7 @@ struct LoadedFrame {
   json detections;  // null for hazard-only frames
 };
 
-LoadedFrame LoadFrame(const std::string& dir, const json& line, const Where& w,
+LoadedFrame LoadFrame(const std::string& dir, const json& line, const JsonPlace& w,
                       const CameraModel& camera) {
   LoadedFrame f;
   f.tag = w.String(line, "tag");
@@ -172,7 +141,7 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
   std::string dir = dir_in;
   while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
   if (!fs::is_directory(dir)) throw InputError(dir + ": no such recording (not a folder)");
-  const Where mw{dir + "/manifest.json"};
+  const JsonPlace mw{dir + "/manifest.json"};
   json manifest;
   {
     std::ifstream in(mw.file);
@@ -223,7 +192,7 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
   // Decisions by the frame they were taken on.
   std::vector<std::vector<int>> by_frame(frame_count);
   for (int i = 0; i < decision_count; ++i) {
-    const Where w{decisions_file, i + 1};
+    const JsonPlace w{decisions_file, i + 1};
     const int k = static_cast<int>(w.Number(decision_lines[i], "frame"));
     if (k < 0 || k >= frame_count) w.Fail("field 'frame' is not a recorded frame");
     by_frame[k].push_back(i);
@@ -242,7 +211,7 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
   };
 
   for (int k = 0; k < frame_count; ++k) {
-    const Where fw{frames_file, k + 1};
+    const JsonPlace fw{frames_file, k + 1};
     const LoadedFrame f = LoadFrame(dir, frame_lines[k], fw, camera);
     if (f.detections.is_null()) continue;  // a hazard-only frame: nothing perceived on it
     const DetectionResult seen = perception.Detect(f.frame);
@@ -273,7 +242,7 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
     std::optional<TargetChoice> choice;  // today's, when it agreed with the recorded one
     for (int i : by_frame[k]) {
       const json& d = decision_lines[i];
-      const Where w{decisions_file, i + 1};
+      const JsonPlace w{decisions_file, i + 1};
       const std::string kind = w.String(d, "kind");
       if (kind == "choice") {
         ++compared["choice"];
