@@ -68,14 +68,17 @@ class KitController {
   CellConfig cell_;
   Perception perception_;
   std::function<void(double)> wait_;
-  // Where each brick of this run was let go in the bin, and its top face's area (m^2).
+  // Where each brick of this run was let go in the bin, and the areas (m^2) of its top face
+  // and of its long side face with the studs (what it shows lying on its side).
   struct Released {
     Eigen::Vector2d slot;
     std::string colour;
     double area = 0;
+    double side_area = 0;
   };
   std::vector<Released> released_;
-  std::vector<Eigen::Vector2d> pushed_;  // where blobs were pushed this run
+  std::vector<Eigen::Vector2d> pushed_;     // where blobs were pushed this run
+  std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
   Frame last_frame_;
   int frame_index_ = 0;
   bool cobot_ = false;

@@ -72,6 +72,7 @@ class SimCell {
   std::array<int, 2> pad_geoms_{-1, -1};
   int tcp_site_ = -1;
   uint64_t frames_ = 0;
+  double last_capture_s_ = 0;  // sim time of the last frame
   std::function<void()> observer_;
 };
 

@@ -28,4 +28,10 @@ std::optional<double> HighestUnderPads(const Frame& frame, const Eigen::Vector2d
                                        double yaw, double opening,
                                        const FingerFootprint& pads = {});
 
+// The height in B of the highest surface the depth image shows within `radius` of `centre`
+// (x, y in B); nullopt as above. Bricks stand at most a few centimetres; much higher is the
+// arm between the camera and the table.
+std::optional<double> HighestWithin(const Frame& frame, const Eigen::Vector2d& centre,
+                                    double radius);
+
 }  // namespace brickkit

@@ -32,6 +32,9 @@ constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maxi
 // TCP height above the bin floor at the release: the held brick's underside is ~12 mm below
 // the TCP and the pads 9 mm, so it is let go about 1.5 cm above the floor.
 constexpr double kReleaseAboveFloor = 0.028;
+// Around a target, this far (m) must be in view before it is picked: the longest brick's half
+// length and a touching neighbour's width. Higher than kArmAbove (m) is the arm, not a brick.
+constexpr double kLookAround = 0.04, kArmAbove = 0.06;
 // Positions in B of the chain's joints and tip at q (for masking the arm out of the images).
 std::vector<Eigen::Vector3d> ArmPoints(const Chain& chain, const JointVector& q) {
   std::vector<Eigen::Vector3d> points = {Eigen::Vector3d::Zero()};
@@ -139,7 +142,9 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
     if (!b.has_pose || !need.count(b.colour) || MeasuredAsOneBrick(b)) continue;
     if (b.centre_B.z() > 0.03) continue;  // not a blob lying on the table
     int times = 0;
-    for (const Eigen::Vector2d& p : pushed_) times += (p - b.centre_B.head<2>()).norm() < 0.03;
+    for (size_t i = 0; i < pushed_.size(); ++i)
+      times += (pushed_[i] - b.centre_B.head<2>()).norm() < 0.03 ||
+               (pushed_to_[i] - b.centre_B.head<2>()).norm() < 0.03;
     if (times >= 2) continue;
     // Side by side (wider than any one brick): push one half along the long axis. End to end:
     // push one end across.
@@ -215,7 +220,10 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, Report* rep
           !Move(plan.segments[1].trajectory, nullptr, report).ok() ||
           !Move(push, nullptr, report).ok() || !Move(up, nullptr, report).ok())
         throw BackendError("the arm stopped while pushing touching bricks apart");
+      // Where it was and, if it moved whole (stuck bricks), about where it is now: a blob
+      // pushed twice is not pushed again wherever it went.
       pushed_.push_back(c);
+      pushed_to_.push_back(c + sense * dir * (0.5 * extent + 0.01));
       ++report->pushes;
       return true;
     }
@@ -272,14 +280,22 @@ Order KitController::CountBin(const DetectionResult& detections) const {
   // (two that came up together land as one blob): each brick's worth of area counts.
   constexpr double kSecondBrick = 1.6;  // area ratio; a tilted brick shows up to ~1.3x
   Order found;
+  // Less than this (m^2) is not a brick: a few pixels of a shadow tinted a brick's colour. The
+  // smallest face of the family (a 1x2's end, 7.8 x 9.6 mm) shows more than twice as much.
+  constexpr double kNotABrick = 0.3e-4;
   for (const auto& [id, g] : groups) {
+    if (g.area < kNotABrick) continue;
     int n = 1;
     const Released* nearest = nullptr;
     for (const Released& r : released_)
       if (r.colour == g.colour && (r.slot - g.xy).norm() < 0.04 &&
           (!nearest || (r.slot - g.xy).norm() < (nearest->slot - g.xy).norm()))
         nearest = &r;
-    if (nearest && nearest->area > 0 && g.area > kSecondBrick * nearest->area)
+    // A narrow brick (1x4, 1x2) can land on its side, showing more than its top (and, near the
+    // bin's walls, some of a side face in perspective): that is one brick, not two.
+    constexpr double kSecondBrickOverSide = 1.25;
+    if (nearest && nearest->area > 0 && g.area > kSecondBrick * nearest->area &&
+        g.area > kSecondBrickOverSide * nearest->side_area)
       n = std::max(2, static_cast<int>(std::lround(g.area / nearest->area)));
     found[g.colour] += n;
   }
@@ -332,6 +348,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   report.order = order;
   released_.clear();
   pushed_.clear();
+  pushed_to_.clear();
   const double t0 = backend_.arm->state().time_s;
   auto now = [&] { return backend_.arm->state().time_s; };
 
@@ -342,6 +359,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   Order in_bin;                           // verified by an image of the bin
   Order pending;                          // released since the last verification
   std::vector<Eigen::Vector2d> given_up;  // places where a brick could not be picked
+  // Bricks put back because a touching piece came up with them, and those tried once more.
+  std::vector<Eigen::Vector2d> put_back, retried;
   double idle_since = now();
   int attempts_here = 0;
   Eigen::Vector2d last_target(1e9, 1e9);
@@ -465,6 +484,23 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
         home_needed = false;
         continue;
       }
+      if (!counted_at_home) {
+        // From out of view the bin is seen whole: its count decides what is still needed (a
+        // release the arm hid, or a brick that was not the one chosen, is settled here before
+        // waiting for bricks that may not be needed at all).
+        verify_bin(true);
+        continue;
+      }
+      // A brick put back because its neighbour came up with it may be free now that the
+      // neighbour has been taken alone: try each such place once more before waiting.
+      if (!put_back.empty()) {
+        for (const Eigen::Vector2d& p : put_back) {
+          std::erase_if(given_up, [&](const Eigen::Vector2d& g) { return (g - p).norm() < 1e-9; });
+          retried.push_back(p);
+        }
+        put_back.clear();
+        continue;
+      }
       if (PushApart(seen, choice_inputs.need, options.cobot, &report)) {
         home_needed = true;
         counted_at_home = false;
@@ -480,6 +516,22 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       continue;
     }
     const Target* target = choice.target();
+    // The arm (over the bin, or up after a push) may stand between the camera and what lies
+    // around the target: a touching brick there would not be seen, and could come up with it.
+    // Look again from out of view first.
+    if (home_needed) {
+      const auto highest =
+          HighestWithin(last_frame_, target->brick.centre_B.head<2>(), kLookAround);
+      if (highest && *highest > kArmAbove) {
+        MotionOptions mo;
+        mo.cobot = options.cobot;
+        if (!Move(PlanJointMove(chain_, backend_.arm->state().q, Home(), mo), nullptr, &report)
+                 .ok())
+          break;
+        home_needed = false;
+        continue;
+      }
+    }
     // Two bricks touching can look like one: two 1x4 side by side like a 2x4, a 2x4 and a 2x2
     // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
     // to be one), a pair comes apart.
@@ -604,6 +656,9 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       backend_.gripper->Move(target->opening, kOpenSpeed);
       if (!Move(back_segment("lift"), nullptr, &report).ok()) break;
       given_up.push_back(xy);
+      const bool tried_before = std::any_of(retried.begin(), retried.end(),
+                                            [&](const auto& p) { return (p - xy).norm() < 0.01; });
+      if (!tried_before) put_back.push_back(xy);
       pick.outcome = "put_back";
       pick.phases_s["release"] = now() - ts;
       report.warnings.push_back("the " + b.colour + " object at " + where +
@@ -649,10 +704,13 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       continue;
     }
     pick.phases_s["release"] = now() - ts;
-    released_.push_back({motion.bin_B.head<2>(), b.colour, b.size.empty() ? 0.0 : [&] {
-                           const auto size = BrickSizeByName(b.size);
-                           return size.length * size.width;
-                         }()});
+    Released let_go{motion.bin_B.head<2>(), b.colour};
+    if (!b.size.empty()) {
+      const BrickSize& size = BrickSizeByName(b.size);
+      let_go.area = size.length * size.width;
+      let_go.side_area = size.length * (size.height + kStudHeight);
+    }
+    released_.push_back(let_go);
     ++placed;
     ++pending[b.colour];
     pick.outcome = "placed";

@@ -13,7 +13,7 @@ namespace {
 
 // Finger openings at a grasp: the grasped side plus this much (room for the pose's error), or,
 // when a neighbour stands where a finger would come down, the tighter one.
-constexpr double kOpeningRoom = 0.024, kTightOpeningRoom = 0.014;  // m
+constexpr double kOpeningRoom = 0.016, kTightOpeningRoom = 0.010;  // m
 // A brick whose long side is at most this can also be taken across its length.
 constexpr double kMaxAcrossLength = 0.040;  // m
 

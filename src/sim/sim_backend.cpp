@@ -198,6 +198,12 @@ class SimCamera : public Camera {
   explicit SimCamera(SimCell& cell) : cell_(cell), model_(cell.world_.camera()) {}
 
   Frame Capture() override {
+    // A camera delivers each frame once: asked again at the same instant, the next frame comes
+    // a frame period later (30 Hz), as a real camera's would.
+    constexpr double kFramePeriod = 1.0 / 30.0;
+    if (cell_.frames_ > 0 && cell_.world_.time() <= cell_.last_capture_s_ + 1e-9)
+      cell_.Wait(kFramePeriod);
+    cell_.last_capture_s_ = cell_.world_.time();
     Frame f;
     cell_.renderer_->Render(cell_.world_.model(), cell_.world_.data(), cell_.world_.camera_id(),
                             &f.bgr, &f.depth);

@@ -112,6 +112,7 @@ TEST(Faults, BlackoutFreezeNoiseLatency) {
   {
     auto cell = HomeCell();
     FaultInjector f(*cell, ParseFault("noise"));
+    cell->Wait(1.0);  // at rest: two clean frames a frame period apart are then alike
     const cv::Mat noisy = f.camera().Capture().bgr;
     for (int i = 0; i < 2; ++i) f.camera().Capture();
     const cv::Mat clean1 = f.camera().Capture().bgr, clean2 = f.camera().Capture().bgr;
