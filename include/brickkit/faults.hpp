@@ -3,7 +3,9 @@
 // fingers), and record what they did so that a campaign can check it was detected.
 #pragma once
 
+#include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,9 @@ struct FaultRecord {
   bool injected = false;
   double time_s = 0;  // sim time when it happened
   std::string detail;
+  // add, remove: the brick a person dropped or took away (x, y in B, m), and its colour.
+  std::optional<Eigen::Vector2d> xy;
+  std::string colour;
 };
 
 class FaultInjector {

@@ -50,6 +50,8 @@ struct TrialResult {
   int exit_code = 0;  // 0 fulfilled, 1 not, 3 backend fault
   std::optional<FaultSpec> fault;
   FaultRecord fault_record;
+  // add: the controller's perception saw the dropped brick on the table afterwards.
+  bool fault_seen = false;
 };
 
 // The fault a trial of this seed gets from the list (none if the list is empty).

@@ -220,6 +220,11 @@ class FaultInjector::FaultyCamera : public Camera {
       if (d < best_d) best = t.id, best_d = d;
     }
     if (best < 0) return;
+    for (const BrickTruth& t : f_.cell_.truth().Bricks())
+      if (t.id == best) {
+        f_.record_.xy = t.centre.head<2>();
+        f_.record_.colour = t.colour;
+      }
     w.MoveBrick(best, {-1.2, 1.0 + 0.05 * best, 0.0049}, 0);
     f_.Inject("brick " + std::to_string(best) + " taken off the table");
   }
@@ -239,6 +244,11 @@ FaultInjector::FaultInjector(SimCell& cell, FaultSpec fault)
   if (fault_.kind == FaultKind::kAdd) {
     // The drop was scheduled in the scene (PrepareScene); it is injected when it happens.
     record_.detail = "a person adds a brick at t = " + std::to_string(fault_.seconds) + " s";
+    const auto& events = cell_.world().world().scene.events;
+    if (!events.empty() && events.back().time_s == fault_.seconds) {
+      record_.xy = events.back().xy;
+      record_.colour = events.back().colour;
+    }
   }
 }
 

@@ -169,7 +169,8 @@ bool IsWrongKit(const json& report) {
   return true;
 }
 
-bool FaultDetected(const std::string& kind, const json& report, int exit_code, bool wrong_kit) {
+bool FaultDetected(const std::string& kind, const json& report, int exit_code, bool wrong_kit,
+                   const FaultRecord& record, bool seen) {
   if (kind == "slip" || kind == "drop") {
     for (const json& p : report.value("picks", json::array())) {
       const std::string o = p.value("outcome", "");
@@ -180,7 +181,24 @@ bool FaultDetected(const std::string& kind, const json& report, int exit_code, b
   if (kind == "blackout" || kind == "freeze")
     return !report.value("warnings", json::array()).empty();
   if (kind == "disconnect" || kind == "timeout") return exit_code == 3;
-  if (kind == "add" || kind == "remove") return !wrong_kit;
+  if (kind == "add") {
+    if (seen) return true;
+    for (const json& e : report.value("errors", json::array()))
+      if (e.get<std::string>().rfind("the bin holds", 0) == 0) return true;
+    return false;
+  }
+  if (kind == "remove") {
+    if (wrong_kit) return false;
+    if (!record.xy) return true;
+    constexpr double kSamePlace = 0.015;  // m
+    for (const json& p : report.value("picks", json::array())) {
+      const json target = p.value("target", json());
+      if (p.value("outcome", "") != "placed" || !target.is_array() || target.size() < 2) continue;
+      const Eigen::Vector2d at(target[0].get<double>(), target[1].get<double>());
+      if ((at - *record.xy).norm() < kSamePlace) return false;  // counted on a brick not there
+    }
+    return true;
+  }
   return false;  // noise, latency: nothing on the control side looks for them yet
 }
 
@@ -214,6 +232,8 @@ json TrialRecord(const TrialResult& result, const std::string& family, const std
               {"mean_cycle_s", r["mean_cycle_s"]},
               {"sim_time_s", r["sim_time_s"]},
               {"wall_time_s", r["wall_time_s"]},
+              {"limit_violations", r["limit_violations"]},
+              {"pushes", r.value("pushes", 0)},
               {"errors", r["errors"]},
               {"warnings", r["warnings"]},
               {"fault", nullptr},
@@ -224,7 +244,8 @@ json TrialRecord(const TrialResult& result, const std::string& family, const std
     const bool injected = result.fault_record.injected;
     rec["fault"] = {{"kind", kind},
                     {"injected", injected},
-                    {"detected", injected && FaultDetected(kind, r, result.exit_code, wrong)},
+                    {"detected", injected && FaultDetected(kind, r, result.exit_code, wrong,
+                                                           result.fault_record, result.fault_seen)},
                     {"detail", result.fault_record.detail}};
   }
   if (outcome != "fulfilled") {
@@ -239,7 +260,7 @@ json TrialRecord(const TrialResult& result, const std::string& family, const std
 }
 
 json Summarise(const std::vector<json>& trials) {
-  int fulfilled = 0, wrong = 0, injected = 0, undetected = 0;
+  int fulfilled = 0, wrong = 0, injected = 0, undetected = 0, limit_violations = 0;
   std::vector<double> cycles;
   json by_family = json::object(), by_fault = json::object(), failures = json::array();
   json missed = json::array();
@@ -248,6 +269,7 @@ json Summarise(const std::vector<json>& trials) {
     const bool w = t.value("wrong_kit", false);
     fulfilled += ok;
     wrong += w;
+    limit_violations += t.value("limit_violations", 0);
     for (const json& c : t["cycle_s"]) cycles.push_back(c.get<double>());
     json& fam = by_family[t.value("family", "")];
     Add(fam, "trials", 1);
@@ -272,17 +294,12 @@ json Summarise(const std::vector<json>& trials) {
   double mean = 0;
   for (double c : cycles) mean += c;
   mean = cycles.empty() ? 0 : mean / cycles.size();
-  return {{"trials", trials.size()},
-          {"fulfilled", fulfilled},
-          {"wrong_kits", wrong},
-          {"mean_cycle_s", mean},
-          {"p95_cycle_s", Percentile(cycles, 0.95)},
-          {"picks_placed", cycles.size()},
-          {"by_family", by_family},
-          {"by_fault", by_fault},
-          {"failures", failures},
-          {"faults_injected", injected},
-          {"faults_undetected", undetected},
+  return {{"trials", trials.size()},       {"fulfilled", fulfilled},
+          {"wrong_kits", wrong},           {"limit_violations", limit_violations},
+          {"mean_cycle_s", mean},          {"p95_cycle_s", Percentile(cycles, 0.95)},
+          {"picks_placed", cycles.size()}, {"by_family", by_family},
+          {"by_fault", by_fault},          {"failures", failures},
+          {"faults_injected", injected},   {"faults_undetected", undetected},
           {"undetected", missed}};
 }
 
@@ -304,6 +321,7 @@ std::string RenderHtml(const json& summary, const std::vector<json>& trials,
   h << "<tr><th>trials</th><td>" << n << "</td></tr><tr><th>fulfilled</th><td>"
     << summary["fulfilled"] << " (" << pct(summary["fulfilled"].get<int>(), n)
     << ")</td></tr><tr><th>wrong kits</th><td>" << summary["wrong_kits"]
+    << "</td></tr><tr><th>limit violations</th><td>" << summary.value("limit_violations", 0)
     << "</td></tr><tr><th>cycle time</th><td>mean " << Fixed(summary["mean_cycle_s"].get<double>())
     << " s, p95 " << Fixed(summary["p95_cycle_s"].get<double>()) << " s over "
     << summary["picks_placed"] << " placed picks</td></tr><tr><th>faults</th><td>" << injected

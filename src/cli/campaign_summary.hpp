@@ -15,11 +15,15 @@ namespace brickkit::cli {
 //   slip, drop          a pick ended slipped, dropped, missed or gave_up
 //   blackout, freeze    the camera monitor flagged a black or stale frame (report.warnings)
 //   disconnect, timeout the run ended in a backend fault
-//   add, remove         the controller re-images before every pick; counted as detected when
-//                       the kit it reports is the kit in the bin (not a wrong kit)
+//   add                 the controller's perception saw the dropped brick on the table
+//                       afterwards (`seen`, from the trial), or it fell in the bin and the
+//                       report says the bin holds more than ordered
+//   remove              no brick was reported placed from where the brick was taken away
+//                       (record.xy; the grasp there missed or it was never tried again) and the
+//                       kit is not a wrong kit
 //   noise, latency      no check on the control side yet: never detected
 bool FaultDetected(const std::string& kind, const nlohmann::json& report, int exit_code,
-                   bool wrong_kit);
+                   bool wrong_kit, const FaultRecord& record = {}, bool seen = false);
 
 // A kit reported fulfilled whose bin truth differs from the order, or a bin holding more of a
 // colour than ordered without the report saying so ("the bin holds ...").

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "brickkit/camera_monitor.hpp"
+#include "brickkit/decision_log.hpp"
 #include "brickkit/errors.hpp"
 #include "brickkit/kit_controller.hpp"
 #include "brickkit/rng.hpp"
@@ -29,6 +30,50 @@ class ObservedCamera : public Camera {
   Camera& inner_;
   Perception perception_;
   const std::function<void(const Frame&, const DetectionResult&)>& observer_;
+};
+
+// Forwards the controller's frames and decisions to `next` (if any) and watches, after a person
+// dropped a brick onto the table (the add fault), whether the controller's own perception saw
+// it there: a detection of its colour within a few centimetres of where it was dropped.
+class FaultWitness : public DecisionObserver {
+ public:
+  FaultWitness(DecisionObserver* next, const FaultInjector* injector, bool add)
+      : next_(next), injector_(injector), add_(add) {}
+  void OnFrame(const std::string& tag, const Frame& frame, const JointVector& q,
+               const DetectionResult* detections) override {
+    if (add_ && injector_ != nullptr && detections != nullptr) {
+      const FaultRecord& r = injector_->record();
+      constexpr double kNear = 0.04;  // m: it lands and may bounce off where it was dropped
+      if (r.injected && r.xy && frame.timestamp_s >= r.time_s)
+        for (const Brick& b : detections->bricks)
+          seen_ = seen_ || (b.has_pose && b.colour == r.colour &&
+                            (b.centre_B.head<2>() - *r.xy).norm() < kNear);
+    }
+    if (next_ != nullptr) next_->OnFrame(tag, frame, q, detections);
+  }
+  void OnHazard(bool hazard) override {
+    if (next_ != nullptr) next_->OnHazard(hazard);
+  }
+  void OnChoice(const ChoiceInputs& inputs, const TargetChoice& choice) override {
+    if (next_ != nullptr) next_->OnChoice(inputs, choice);
+  }
+  void OnPlan(const JointVector& q_start, const PickTarget& target, int slot,
+              const PickMotionOptions& motion, const PickPlan& plan) override {
+    if (next_ != nullptr) next_->OnPlan(q_start, target, slot, motion, plan);
+  }
+  void OnGrasp(bool grasped, double width, bool width_ok) override {
+    if (next_ != nullptr) next_->OnGrasp(grasped, width, width_ok);
+  }
+  void OnBinCount(bool final, const Order& counted) override {
+    if (next_ != nullptr) next_->OnBinCount(final, counted);
+  }
+  bool seen() const { return seen_; }
+
+ private:
+  DecisionObserver* next_;
+  const FaultInjector* injector_;
+  bool add_;
+  bool seen_ = false;
 };
 
 }  // namespace
@@ -84,7 +129,9 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
   options.cobot = spec.cobot;
   options.frames_dir = spec.frames_dir;
   options.progress = spec.progress;
-  options.observer = spec.observer;
+  FaultWitness witness(spec.observer, injector.get(),
+                       result.fault && result.fault->kind == FaultKind::kAdd);
+  options.observer = &witness;
   Report& report = result.report;
   try {
     report = controller.Run(spec.order, options);
@@ -105,6 +152,7 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
                  {"strategy", spec.cell.strategy}};
   if (result.fault) {
     result.fault_record = injector->record();
+    result.fault_seen = witness.seen();
     report.meta["fault"] = {{"kind", ToString(result.fault->kind)},
                             {"injected", result.fault_record.injected},
                             {"detail", result.fault_record.detail}};

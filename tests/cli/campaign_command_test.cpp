@@ -146,6 +146,21 @@ TEST(CampaignSummary, FaultsAreDetectedFromTheReportOnly) {
   EXPECT_FALSE(cli::FaultDetected("freeze", clean, 0, false));
   EXPECT_TRUE(cli::FaultDetected("disconnect", clean, 3, false));
   EXPECT_FALSE(cli::FaultDetected("remove", clean, 0, true));
+  // remove: a pick placed from where the brick was taken is a brick counted that was not there.
+  FaultRecord removed;
+  removed.xy = Eigen::Vector2d(0.40, 0.10);
+  const json placed_there = {
+      {"picks", {{{"outcome", "placed"}, {"target", {0.405, 0.10, 0.012}}}}}};
+  const json missed_there = {{"picks",
+                              {{{"outcome", "missed"}, {"target", {0.405, 0.10, 0.012}}},
+                               {{"outcome", "placed"}, {"target", {0.50, -0.10, 0.012}}}}}};
+  EXPECT_FALSE(cli::FaultDetected("remove", placed_there, 0, false, removed));
+  EXPECT_TRUE(cli::FaultDetected("remove", missed_there, 0, false, removed));
+  // add: seen by the controller's perception, or counted in the bin; otherwise not.
+  EXPECT_TRUE(cli::FaultDetected("add", clean, 0, false, {}, true));
+  EXPECT_FALSE(cli::FaultDetected("add", clean, 0, false, {}, false));
+  EXPECT_TRUE(cli::FaultDetected("add", {{"errors", {"the bin holds 3 red (ordered 2)"}}}, 0, false,
+                                 {}, false));
   EXPECT_FALSE(cli::FaultDetected("latency", clean, 0, false));
 }
 
