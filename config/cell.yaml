@@ -18,3 +18,7 @@ behaviour:
   wait_s: 8                  # how long to wait for a person to add bricks before giving up
   bin_capacity: 24
   min_score: 0.3             # detections scoring below this are not picked
+  # The brick sizes on this cell's table (1x2, 2x2, 1x4, 2x3, 2x4, 2x6). Leave it out when any
+  # may come: every brick that two smaller ones could make is then pushed at one half before it
+  # is picked. In simulation the scene's sizes are used.
+  # stock: [2x4, 2x2]

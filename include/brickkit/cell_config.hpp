@@ -36,9 +36,9 @@ struct CellConfig {
   // Where the arm rests between kits: out of the overhead camera's view, so that the table
   // and the bin are seen whole (the scene's robot.q; the Panda's usual home otherwise).
   std::vector<double> home_q;
-  // The brick sizes the cell holds (the scene's; empty: any of the family). Two 1x4 bricks side
-  // by side look exactly like a 2x4 from above; only a cell that stocks both must tell them
-  // apart before it picks.
+  // The brick sizes the cell holds (cell.yaml's behaviour.stock, or in simulation the scene's;
+  // empty: any of the family). Two 1x4 bricks side by side look exactly like a 2x4 from above;
+  // only a cell that stocks both must tell them apart before it picks.
   std::vector<std::string> stock;
 };
 

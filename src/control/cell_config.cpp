@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "brickkit/brick_family.hpp"
+#include "brickkit/errors.hpp"
 #include "core/yaml_reader.hpp"
 
 namespace brickkit {
@@ -35,7 +37,7 @@ CellConfig LoadCellConfig(const std::string& path) {
       c.max_attempts = static_cast<int>(positive(g, "max_attempts", 1, 10));
   }
   if (const YamlField b = root["behaviour"]; b.defined()) {
-    b.ExpectMap({"strategy", "wait_s", "bin_capacity", "min_score"});
+    b.ExpectMap({"strategy", "wait_s", "bin_capacity", "min_score", "stock"});
     c.strategy = b.GetString("strategy", c.strategy);
     if (c.strategy != "leftmost" && c.strategy != "nearest")
       b["strategy"].Fail("must be leftmost or nearest");
@@ -43,6 +45,17 @@ CellConfig LoadCellConfig(const std::string& path) {
     if (b["bin_capacity"].defined())
       c.bin_capacity = static_cast<int>(positive(b, "bin_capacity", 1, 200));
     if (b["min_score"].defined()) c.min_score = positive(b, "min_score", 0, 1);
+    if (const YamlField stock = b["stock"]; stock.defined())
+      for (const YamlField& item : stock.Items()) {
+        const std::string name = item.AsString();
+        try {
+          BrickSizeByName(name);
+        } catch (const InputError& e) {
+          item.Fail(e.what());
+        }
+        if (std::find(c.stock.begin(), c.stock.end(), name) == c.stock.end())
+          c.stock.push_back(name);
+      }
   }
   return c;
 }

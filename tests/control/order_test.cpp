@@ -93,5 +93,20 @@ TEST(CellConfig, SafetyLimitsAreRequiredAndBounded) {
             std::string::npos);
 }
 
+TEST(CellConfig, StockNamesFamilySizesOrSaysWhichIsUnknown) {
+  const auto dir = testing::TempDir("cell_stock");
+  const std::string safety =
+      "safety:\n  grasp_force_n: 20\n  max_tcp_speed: 1.7\n  cobot_tcp_speed: 0.25\n"
+      "  clearance_z: 0.2\n  hazard_height: 0.07\n  hazard_min_area: 0.0025\n";
+  std::ofstream(dir / "stock.yaml") << safety << "behaviour:\n  stock: [2x4, 2x2, 2x4]\n";
+  EXPECT_EQ(LoadCellConfig((dir / "stock.yaml").string()).stock,
+            (std::vector<std::string>{"2x4", "2x2"}));
+  EXPECT_TRUE(LoadCellConfig(testing::SourcePath("config/cell.yaml")).stock.empty());
+  std::ofstream(dir / "bad_stock.yaml") << safety << "behaviour:\n  stock: [2x4, 3x3]\n";
+  const std::string error = ErrorOf([&] { LoadCellConfig((dir / "bad_stock.yaml").string()); });
+  EXPECT_NE(error.find("bad_stock.yaml:9"), std::string::npos) << error;
+  EXPECT_NE(error.find("3x3"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace brickkit
