@@ -35,6 +35,10 @@ struct Target {
   double yaw = 0;      // rad, TCP yaw (the brick's yaw, or a quarter turn from it)
   double opening = 0;  // m, finger opening before the descent
   bool clear = true;   // no obstacle seen under the pads
+  // Where the TCP comes down (x, y in B): the brick's centre, or the middle of one half of a
+  // brick that two of a stocked size could make end to end (two 2x2 look like a 2x4): the
+  // fingers then hold one of them, or the whole brick if it is one.
+  Eigen::Vector2d at = Eigen::Vector2d::Zero();
   // Centres (x, y in B) of the detections of its colour that touch it: if one of them leaves
   // the table with it, the fingers hold more than this brick.
   std::vector<Eigen::Vector2d> touching;
@@ -54,8 +58,12 @@ struct TargetChoice {
 };
 
 // How to take brick `b`: across its width or (a short brick) its length, at the usual or a
-// tight opening: the first with nothing under the pads in the frame's depth.
-Target ChooseGrasp(const Brick& b, const Frame& frame);
+// tight opening, at one half first when two bricks of `stock` (empty: the family) could make it
+// end to end: the first with nothing under the pads in the frame's depth.
+Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::string>& stock = {});
+
+// Whether two bricks of one size in `stock` (empty: the family) end to end look like `size`.
+bool TwoEndToEnd(const std::string& size, const std::vector<std::string>& stock);
 
 // The next target among the detections `seen` in `frame`.
 TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const CellConfig& cell,

@@ -121,6 +121,11 @@ bool KitController::TouchingStayed(const Target& t, const KitRunOptions& options
     for (const Brick& o : now.bricks)
       there = there || (o.has_pose && o.colour == t.brick.colour &&
                         (o.centre_B.head<2>() - p).norm() < 0.015);
+    for (const Rejection& r : now.rejected) {
+      if (there || r.colour != t.brick.colour) continue;
+      const auto q = c.BackProjectToPlane(r.u, r.v, t.brick.centre_B.z());
+      there = q && (q->head<2>() - p).norm() < 0.015;
+    }
     if (there) continue;
     // Not seen: gone, unless something (the arm) stands between it and the camera.
     const Eigen::Vector3d top(p.x(), p.y(), kBrickHeight);
@@ -168,11 +173,13 @@ std::optional<bool> KitController::PairProbe(const Brick& b) const {
   for (const BrickSize& s : stock)
     if (std::abs(s.length - me.length) < kSame && std::abs(2 * s.width - me.width) < kSame)
       return true;
-  // Two end to end: same width, lengths that add up.
+  // Two end to end: same width, lengths that add up. Two equal halves need no push: the
+  // grasp takes one half (ChooseGrasp).
   for (const BrickSize& s : stock)
     for (const BrickSize& t : stock)
       if (std::abs(s.width - me.width) < kSame && std::abs(t.width - me.width) < kSame &&
-          std::abs(s.length + t.length - me.length) < kSame)
+          std::abs(s.length + t.length - me.length) < kSame &&
+          std::abs(s.length - t.length) >= kSame)
         return false;
   return std::nullopt;
 }
@@ -556,7 +563,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     // Plan: TCP 1 mm above the top face, fingers across the brick.
     phase_start = Clock::now();
     motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
-    const Eigen::Vector3d grasp(b.centre_B.x(), b.centre_B.y(), b.centre_B.z() + 0.001);
+    const Eigen::Vector3d grasp(target->at.x(), target->at.y(), b.centre_B.z() + 0.001);
     pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
     const JointVector q_plan = backend_.arm->state().q;
     const PickPlan plan = PlanPicks(chain_, q_plan, {{grasp, target->yaw}}, motion);

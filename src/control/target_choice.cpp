@@ -52,7 +52,21 @@ bool RestsOnTable(const Brick& b) {
 
 }  // namespace
 
-Target ChooseGrasp(const Brick& b, const Frame& frame) {
+bool TwoEndToEnd(const std::string& size, const std::vector<std::string>& stock) {
+  if (size.empty()) return false;
+  const BrickSize& me = BrickSizeByName(size);
+  constexpr double kSame = 0.0012;  // m; two bricks touch with a fraction of a mm between
+  for (const BrickSize& s : BrickFamily()) {
+    const bool stocked =
+        stock.empty() || std::find(stock.begin(), stock.end(), s.name) != stock.end();
+    if (stocked && std::abs(s.width - me.width) < kSame &&
+        std::abs(2 * s.length - me.length) < kSame)
+      return true;
+  }
+  return false;
+}
+
+Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::string>& stock) {
   double width = b.width, length = b.length;
   try {
     if (!b.size.empty()) {
@@ -63,21 +77,32 @@ Target ChooseGrasp(const Brick& b, const Frame& frame) {
   } catch (const InputError&) {
   }
   const double pad_bottom = b.centre_B.z() + 0.001 - kPadReach;
+  const Eigen::Vector2d centre = b.centre_B.head<2>();
+  // One half's middle, a millimetre further out: the 18 mm pads then end at the seam.
+  std::vector<Eigen::Vector2d> halves;
+  if (!OnItsSide(b) && TwoEndToEnd(b.size, stock)) {
+    const Eigen::Vector2d axis(std::cos(b.yaw), std::sin(b.yaw));
+    for (double sense : {1.0, -1.0})
+      halves.push_back(centre + sense * (0.25 * length + 0.001) * axis);
+  }
   Target first;
   bool have_first = false;
   for (int quarter = 0; quarter < 2; ++quarter) {
     if (quarter == 1 && length > kMaxAcrossLength) break;
     const double side = quarter == 0 ? width : length;
     const double yaw = std::fmod(b.yaw + quarter * M_PI / 2, M_PI);
-    for (double room : {kOpeningRoom, kTightOpeningRoom}) {
-      Target t{b, side, yaw, std::min(0.08, side + room), true, {}};
-      const auto highest = HighestUnderPads(frame, b.centre_B.head<2>(), yaw, t.opening);
-      t.clear = !highest || *highest < std::max(0.001, pad_bottom);
-      if (t.clear) return t;
-      if (!have_first) first = t, have_first = true;
-    }
+    std::vector<Eigen::Vector2d> places = quarter == 0 ? halves : std::vector<Eigen::Vector2d>{};
+    if (places.empty()) places.push_back(centre);  // across a possible pair: not tried
+    for (const Eigen::Vector2d& at : places)
+      for (double room : {kOpeningRoom, kTightOpeningRoom}) {
+        Target t{b, side, yaw, std::min(0.08, side + room), true, at, {}};
+        const auto highest = HighestUnderPads(frame, at, yaw, t.opening);
+        t.clear = !highest || *highest < std::max(0.001, pad_bottom);
+        if (t.clear) return t;
+        if (!have_first) first = t, have_first = true;
+      }
   }
-  return first;  // nothing clear: the plain grasp, marked as obstructed
+  return first;  // nothing clear: the first grasp tried, marked as obstructed
 }
 
 TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const CellConfig& cell,
@@ -102,11 +127,22 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
     bool blocked = false;
     for (const Eigen::Vector2d& g : inputs.given_up) blocked = blocked || (g - xy).norm() < 0.01;
     if (blocked) continue;
-    candidates.push_back(ChooseGrasp(b, frame));
+    candidates.push_back(ChooseGrasp(b, frame, cell.stock));
     for (const Brick& o : seen.bricks)
       if (&o != &b && o.has_pose && o.colour == b.colour &&
           (o.centre_B - b.centre_B).head<2>().norm() < 0.5 * (o.length + b.length) + 0.006)
         candidates.back().touching.push_back(o.centre_B.head<2>());
+    // A piece of its colour that perception did not take for a brick (one on its end, or
+    // mostly hidden) can touch it too: small, so its centre lies within this brick's reach.
+    for (const Rejection& r : seen.rejected) {
+      if (r.colour != b.colour) continue;
+      const auto p = frame.camera.BackProjectToPlane(r.u, r.v, b.centre_B.z());
+      if (!p || (p->head<2>() - xy).norm() >= 0.5 * b.length + 0.012) continue;
+      // Not a few pixels of noise: at least a third of a 1x2's end face (7.8 x 9.6 mm).
+      const double d = (frame.camera.X_BC.inverse() * *p).z();
+      const double area = r.area_px * (d / frame.camera.fx) * (d / frame.camera.fy);
+      if (area >= 0.25e-4) candidates.back().touching.push_back(p->head<2>());
+    }
   }
   if (candidates.empty()) return choice;
   int best_rank = 2;
