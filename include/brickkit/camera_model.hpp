@@ -16,7 +16,7 @@ struct CameraModel {
   Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();  // camera (optical) in base frame
 
   // Intrinsics of a MuJoCo camera: square pixels from the vertical field of view (degrees),
-  // principal point at the image centre.
+  // principal point at the image centre, ((W - 1)/2, (H - 1)/2) in pixel-centre coordinates.
   static CameraModel FromFovy(int width, int height, double fovy_deg,
                               const Eigen::Isometry3d& X_BC);
 

@@ -20,8 +20,12 @@ CameraModel CameraModel::FromFovy(int width, int height, double fovy_deg,
   c.height = height;
   c.fy = 0.5 * height / std::tan(0.5 * fovy_deg * M_PI / 180.0);
   c.fx = c.fy;
-  c.cx = 0.5 * width;
-  c.cy = 0.5 * height;
+  // MuJoCo's frustum is symmetric about the centre of the viewport in GL's pixel-edge
+  // coordinates (W/2, H/2); in OpenCV's convention pixel (0, 0)'s centre is at (0, 0), so the
+  // principal point is half a pixel up and left of that. Measured on a render: a disc straight
+  // below the camera has its centroid at (319.500, 239.500) in a 640 x 480 image.
+  c.cx = 0.5 * (width - 1);
+  c.cy = 0.5 * (height - 1);
   c.X_BC = X_BC;
   return c;
 }

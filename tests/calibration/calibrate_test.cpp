@@ -84,7 +84,7 @@ TEST(Calibrate, EighteenViewsGiveThePoseWithin2MmAndAFifthOfADegree) {
     EXPECT_LT(e.translation_mm, 2.0);
     EXPECT_LT(e.rotation_deg, 0.2);
     // Intrinsics: the focal lengths within 0.5 %, the principal point within 1.5 pixels
-    // (MuJoCo's is at the image centre; see the report's remark on the half pixel).
+    // (MuJoCo's is at the image centre, ((W - 1)/2, (H - 1)/2) in pixel-centre terms).
     EXPECT_LT(std::abs(e.fx) / truth.fx, 0.005);
     EXPECT_LT(std::abs(e.fy) / truth.fy, 0.005);
     EXPECT_LT(std::abs(e.cx), 1.5);

@@ -24,14 +24,15 @@ TEST(CameraModel, IntrinsicsFromFovyAndTheOpticalConvention) {
   const CameraModel c = Overhead();
   EXPECT_NEAR(c.fy, 240 / std::tan(21 * M_PI / 180), 1e-9);
   EXPECT_DOUBLE_EQ(c.fx, c.fy);
-  EXPECT_DOUBLE_EQ(c.cx, 320);
+  EXPECT_DOUBLE_EQ(c.cx, 319.5);  // pixel-centre convention: (W - 1) / 2
+  EXPECT_DOUBLE_EQ(c.cy, 239.5);
   // Straight below the camera is the principal point; +x of B (away from the robot) is up in
   // the image, so a point further out has a smaller v.
   const auto centre = c.Project({0.45, 0, 0});
   ASSERT_TRUE(centre);
-  EXPECT_NEAR(centre->x(), 320, 1e-9);
-  EXPECT_NEAR(centre->y(), 240, 1e-9);
-  EXPECT_LT(c.Project({0.55, 0, 0})->y(), 240);
+  EXPECT_NEAR(centre->x(), 319.5, 1e-9);
+  EXPECT_NEAR(centre->y(), 239.5, 1e-9);
+  EXPECT_LT(c.Project({0.55, 0, 0})->y(), 239.5);
   EXPECT_FALSE(c.Project({0.45, 0, 1.5}));  // behind the camera
 }
 

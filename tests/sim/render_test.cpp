@@ -1,7 +1,10 @@
 // The headless overhead camera: real OSMesa rendering, compared against the world's truth.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "brickkit/offscreen_renderer.hpp"
 #include "brickkit/scene.hpp"
@@ -75,6 +78,57 @@ TEST(Render, VisibleBrickCentresLieOnPixelsOfTheirColour) {
     }
   }
   EXPECT_GT(checked, 60);
+}
+
+// Where MuJoCo's camera puts a point: black discs on a white plane, flat-lit and without
+// multisampling, straight below and off to the sides of a camera looking down; each disc's
+// darkness centroid is where CameraModel::FromFovy projects its centre, to a tenth of a pixel
+// (the principal point is ((W - 1)/2, (H - 1)/2), not (W/2, H/2), in pixel-centre terms).
+TEST(Render, FromFovyProjectsWhereMujocoDraws) {
+  const char* xml = R"(<mujoco><visual><global offwidth="640" offheight="480"/>
+    <headlight ambient="1 1 1" diffuse="0 0 0" specular="0 0 0"/><quality offsamples="0"/>
+    </visual><worldbody><geom type="plane" size="2 2 0.1" rgba="1 1 1 1"/>
+    <geom type="cylinder" pos="0 0 0.001" size="0.03 0.001" rgba="0 0 0 1"/>
+    <geom type="cylinder" pos="0.2 0.1 0.001" size="0.03 0.001" rgba="0 0 0 1"/>
+    <geom type="cylinder" pos="-0.17 -0.13 0.001" size="0.03 0.001" rgba="0 0 0 1"/>
+    <camera name="down" pos="0 0 1" fovy="42"/></worldbody></mujoco>)";
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  ASSERT_EQ(mj_makeEmptyFileVFS(&vfs, "discs.xml", static_cast<int>(std::strlen(xml))), 0);
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, "discs.xml")], xml, std::strlen(xml));
+  char error[512] = "";
+  mjModel* model = mj_loadXML("discs.xml", &vfs, error, sizeof error);
+  mj_deleteVFS(&vfs);
+  ASSERT_NE(model, nullptr) << error;
+  mjData* data = mj_makeData(model);
+  mj_forward(model, data);
+  cv::Mat bgr, grey;
+  {
+    OffscreenRenderer renderer(model, 640, 480);
+    renderer.Render(model, data, 0, &bgr);
+  }
+  mj_deleteData(data);
+  mj_deleteModel(model);
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  // MuJoCo's camera frame: x right, y up, looking along -z; the optical frame flips y and z.
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.translation() = Eigen::Vector3d(0, 0, 1);
+  X_BC.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const CameraModel camera = CameraModel::FromFovy(640, 480, 42, X_BC);
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0.002), Eigen::Vector3d(0.2, 0.1, 0.002),
+                                   Eigen::Vector3d(-0.17, -0.13, 0.002)}) {
+    const Eigen::Vector2d px = *camera.Project(p);
+    double s = 0, su = 0, sv = 0;
+    for (int v = int(px.y()) - 40; v <= int(px.y()) + 40; ++v) {
+      for (int u = int(px.x()) - 40; u <= int(px.x()) + 40; ++u) {
+        const double w = 255 - grey.at<uint8_t>(v, u);
+        s += w, su += w * u, sv += w * v;
+      }
+    }
+    ASSERT_GT(s, 255 * 1000) << "no disc near " << px.transpose();
+    EXPECT_NEAR(su / s, px.x(), 0.1) << p.transpose();
+    EXPECT_NEAR(sv / s, px.y(), 0.1) << p.transpose();
+  }
 }
 
 TEST(Render, SameSeedSameBytesOtherSeedDifferent) {
