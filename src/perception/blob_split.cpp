@@ -8,6 +8,8 @@ namespace brickkit::perception {
 
 namespace {
 
+constexpr double kMinDefectDepthPx = 1.0;  // shallowest concavity worth a cut, pixels
+
 // Luminance (b + 2g + r) / 4 of the patch.
 void Luminance(const cv::Mat& bgr, cv::Mat& lum) {
   lum.create(bgr.size(), CV_8U);
@@ -157,8 +159,16 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
       defects.clear();
     }
   }
-  const double min_depth = 0.04 * std::sqrt(double(cv::countNonZero(blob)));
+  // Staircase edges of a small rotated brick dent the contour by up to a pixel: not a
+  // concavity between bricks.
+  const double min_depth =
+      std::max(kMinDefectDepthPx, 0.04 * std::sqrt(double(cv::countNonZero(blob))));
   const double reach = rect.size.width + rect.size.height;
+  // Without a concave corner a blob has no neck either (the distance transform of a convex
+  // region has one peak region): nothing to cut.
+  bool concave = false;
+  for (const cv::Vec4i& d : defects) concave = concave || d[3] / 256.0 >= min_depth;
+  if (!concave) return {};
 
   std::vector<cv::Mat> best;
   double best_score = own_fill + 0.08;

@@ -218,6 +218,46 @@ int MatchFamily(const std::vector<FamilyMember>& family, double length, double w
   return best;
 }
 
+int FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
+                      std::vector<std::vector<cv::Point>>& contours) {
+  if (!ctx.camera) return -1;
+  const PerceptionConfig& cfg = *ctx.config;
+  const CameraModel& cam = *ctx.camera;
+  cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, box.tl());
+  if (contours.empty()) return -1;
+  size_t largest = 0;
+  for (size_t i = 1; i < contours.size(); ++i) {
+    if (contours[i].size() > contours[largest].size()) largest = i;
+  }
+  cv::RotatedRect rect = cv::minAreaRect(contours[largest]);
+  rect.size.width += 1.0f, rect.size.height += 1.0f;
+  cv::Point2f corners[4];
+  rect.points(corners);
+  const double z_top = cfg.table.z + TypicalHeight(cfg.family);
+  std::array<Eigen::Vector3d, 4> w;
+  for (int i = 0; i < 4; ++i) {
+    const auto p = cam.BackProjectToPlane(corners[i].x, corners[i].y, z_top);
+    if (!p) return -1;
+    w[i] = *p;
+  }
+  const double l01 = 0.5 * ((w[1] - w[0]).norm() + (w[3] - w[2]).norm());
+  const double l12 = 0.5 * ((w[2] - w[1]).norm() + (w[0] - w[3]).norm());
+  // The side faces seen grow the blob by the top face's shift (as in AnalysePart).
+  const Eigen::Vector3d o = cam.X_BC.translation();
+  const double H = o.z() - cfg.table.z, h = z_top - cfg.table.z;
+  const Eigen::Vector3d centre = 0.25 * (w[0] + w[1] + w[2] + w[3]);
+  double length = std::max(l01, l12), width = std::min(l01, l12);
+  if (H > 0.05 && h > 0 && h < 0.5 * H) {
+    const Eigen::Vector2d s = -(centre.head<2>() - o.head<2>()) * h / H;
+    const Eigen::Vector3d axis_B = l01 >= l12 ? (w[1] - w[0]) : (w[2] - w[1]);
+    const Eigen::Vector2d a = axis_B.head<2>().normalized(), b(-a.y(), a.x());
+    length -= std::abs(s.dot(a));
+    width -= std::abs(s.dot(b));
+    if (width > length) std::swap(width, length);
+  }
+  return MatchFamily(cfg.family, length, width, cfg.size_tolerance);
+}
+
 void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,
                  const cv::Rect& box, PartKind kind,
                  std::vector<std::vector<cv::Point>>& contours) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "brickkit/errors.hpp"
@@ -35,15 +36,34 @@ Perception& Perception::operator=(Perception&&) noexcept = default;
 namespace {
 
 // Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
+// f = 2, the usual case, has its own loop: the block sum unrolled, two rows at a time.
 void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels) {
   labels.create(crop.rows / f, crop.cols / f, CV_8U);
   const uint8_t* table = lut.data();
   for (int y = 0; y < labels.rows; ++y) {
     uint8_t* out = labels.ptr<uint8_t>(y);
     if (f == 1) {
+      // Four pixels per step, stored as one word: the stores cannot alias the loads.
       const uint8_t* p = crop.ptr<uint8_t>(y);
-      for (int x = 0; x < labels.cols; ++x, p += 3)
-        out[x] = table[ColourLut::Index(p[0], p[1], p[2])];
+      int x = 0;
+      for (; x + 4 <= labels.cols; x += 4, p += 12) {
+        const uint8_t four[4] = {
+            table[ColourLut::Index(p[0], p[1], p[2])], table[ColourLut::Index(p[3], p[4], p[5])],
+            table[ColourLut::Index(p[6], p[7], p[8])], table[ColourLut::Index(p[9], p[10], p[11])]};
+        std::memcpy(out + x, four, 4);
+      }
+      for (; x < labels.cols; ++x, p += 3) out[x] = table[ColourLut::Index(p[0], p[1], p[2])];
+      continue;
+    }
+    if (f == 2) {
+      const uint8_t* a = crop.ptr<uint8_t>(2 * y);
+      const uint8_t* b = crop.ptr<uint8_t>(2 * y + 1);
+      for (int x = 0; x < labels.cols; ++x, a += 6, b += 6) {
+        const int s0 = a[0] + a[3] + b[0] + b[3];
+        const int s1 = a[1] + a[4] + b[1] + b[4];
+        const int s2 = a[2] + a[5] + b[2] + b[5];
+        out[x] = table[ColourLut::Index(uint8_t(s0 >> 2), uint8_t(s1 >> 2), uint8_t(s2 >> 2))];
+      }
       continue;
     }
     const uint8_t* rows[4];
@@ -211,8 +231,17 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
           }
         }
         // 5. Split touching bricks, then fit, measure and check each part.
-        const std::vector<cv::Mat> parts =
+        std::vector<cv::Mat> parts =
             perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split);
+        // A brick's top face is not two bricks when no part is a brick: the valley between
+        // the stud rows of a 2x6 is not a seam between two (non-existent) 1x6.
+        if (camera && parts.size() == 2 &&
+            perception::FamilyMatchOfPart(ctx, ws.blob, box, ws.part_contours) >= 0 &&
+            std::all_of(parts.begin(), parts.end(), [&](const cv::Mat& p) {
+              return perception::FamilyMatchOfPart(ctx, p, box, ws.part_contours) < 0;
+            })) {
+          parts = {ws.blob};
+        }
         // Bricks of a cluster share their yaw; parts meeting at right angles are one
         // connected object (an L or T), reported whole and flagged not graspable.
         if (parts.size() > 1 && HasPerpendicularParts(parts, ws.part_contours)) {
