@@ -194,7 +194,8 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
 namespace {
 
 void SplitRecursively(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
-                      SplitBuffers& b, int depth, std::vector<cv::Mat>& out) {
+                      SplitBuffers& b, const SplitCheck& keep_split, int depth,
+                      std::vector<cv::Mat>& out) {
   std::vector<cv::Mat> parts;
   // A seam is a line a few pixels wide: only blobs tens of pixels across can show one.
   const bool seams_visible = std::min(blob.rows, blob.cols) >= 40;
@@ -202,19 +203,21 @@ void SplitRecursively(const cv::Mat& blob, const cv::Mat& bgr, double min_part_a
     if (seams_visible) parts = CutAlongSeams(blob, bgr, min_part_area, b);
     if (parts.empty()) parts = CutConcavities(blob, min_part_area, b);
   }
+  if (!parts.empty() && keep_split && !keep_split(blob, parts)) parts.clear();
   if (parts.empty()) {
     out.push_back(blob);
     return;
   }
-  for (const cv::Mat& p : parts) SplitRecursively(p, bgr, min_part_area, b, depth + 1, out);
+  for (const cv::Mat& p : parts)
+    SplitRecursively(p, bgr, min_part_area, b, keep_split, depth + 1, out);
 }
 
 }  // namespace
 
 std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
-                               SplitBuffers& b) {
+                               SplitBuffers& b, const SplitCheck& keep_split) {
   std::vector<cv::Mat> out;
-  SplitRecursively(blob.clone(), bgr, min_part_area, b, 0, out);
+  SplitRecursively(blob.clone(), bgr, min_part_area, b, keep_split, 0, out);
   return out;
 }
 

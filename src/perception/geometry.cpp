@@ -218,26 +218,28 @@ int MatchFamily(const std::vector<FamilyMember>& family, double length, double w
   return best;
 }
 
-int FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
-                      std::vector<std::vector<cv::Point>>& contours) {
-  if (!ctx.camera) return -1;
+PartMatch FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
+                            std::vector<std::vector<cv::Point>>& contours) {
+  if (!ctx.camera) return {};
   const PerceptionConfig& cfg = *ctx.config;
   const CameraModel& cam = *ctx.camera;
   cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, box.tl());
-  if (contours.empty()) return -1;
+  if (contours.empty()) return {};
   size_t largest = 0;
   for (size_t i = 1; i < contours.size(); ++i) {
     if (contours[i].size() > contours[largest].size()) largest = i;
   }
   cv::RotatedRect rect = cv::minAreaRect(contours[largest]);
   rect.size.width += 1.0f, rect.size.height += 1.0f;
+  PartMatch match;
+  match.fill = std::min(1.0, cv::countNonZero(part) / std::max(1.0, double(rect.size.area())));
   cv::Point2f corners[4];
   rect.points(corners);
   const double z_top = cfg.table.z + TypicalHeight(cfg.family);
   std::array<Eigen::Vector3d, 4> w;
   for (int i = 0; i < 4; ++i) {
     const auto p = cam.BackProjectToPlane(corners[i].x, corners[i].y, z_top);
-    if (!p) return -1;
+    if (!p) return {};
     w[i] = *p;
   }
   const double l01 = 0.5 * ((w[1] - w[0]).norm() + (w[3] - w[2]).norm());
@@ -255,7 +257,8 @@ int FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rec
     width -= std::abs(s.dot(b));
     if (width > length) std::swap(width, length);
   }
-  return MatchFamily(cfg.family, length, width, cfg.size_tolerance);
+  match.member = MatchFamily(cfg.family, length, width, cfg.size_tolerance);
+  return match;
 }
 
 void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,

@@ -41,9 +41,14 @@ struct BlobContext {
 enum class PartKind { kWhole, kSplit, kConnected };
 
 // With a camera: the family member whose top face matches the part's rectangle (within the
-// config's size tolerance) on the table at brick-top height, or -1; -1 without a camera.
-int FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
-                      std::vector<std::vector<cv::Point>>& contours);
+// config's size tolerance) on the table at brick-top height, or -1 (always without a camera);
+// and the part's fill of its rectangle.
+struct PartMatch {
+  int member = -1;
+  double fill = 0;
+};
+PartMatch FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
+                            std::vector<std::vector<cv::Point>>& contours);
 
 // Fits, measures and checks one part (CV_8U mask of box's size, in the image at box.tl());
 // appends a Brick or a Rejection to ctx.result.

@@ -35,6 +35,10 @@ Perception& Perception::operator=(Perception&&) noexcept = default;
 
 namespace {
 
+// A blob at least this full of its rectangle is measured whole as a row of bricks (see
+// AnalysePart's DecomposeRow, which takes rows from fill 0.85).
+constexpr double kRowFill = 0.85;
+
 // Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
 // f = 2, the usual case, has its own loop: the block sum unrolled, two rows at a time.
 void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels) {
@@ -175,7 +179,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
 
   // 3. Segment at reduced resolution.
   int f = config_.downsample;
-  if (f == 0) f = result.crop.width >= 480 && min_area >= 200 ? 2 : 1;
+  if (f == 0) f = result.crop.width >= 480 ? 2 : 1;
   CoarseLabels(crop, f, ws.lut, ws.labels);
 
   perception::BlobContext ctx{
@@ -231,17 +235,23 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
           }
         }
         // 5. Split touching bricks, then fit, measure and check each part.
-        std::vector<cv::Mat> parts =
-            perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split);
-        // A brick's top face is not two bricks when no part is a brick: the valley between
-        // the stud rows of a 2x6 is not a seam between two (non-existent) 1x6.
-        if (camera && parts.size() == 2 &&
-            perception::FamilyMatchOfPart(ctx, ws.blob, box, ws.part_contours) >= 0 &&
-            std::all_of(parts.begin(), parts.end(), [&](const cv::Mat& p) {
-              return perception::FamilyMatchOfPart(ctx, p, box, ws.part_contours) < 0;
-            })) {
-          parts = {ws.blob};
+        // With a camera, a split none of whose parts is a brick is refused when the blob is
+        // a brick or a clean rectangle (a row of bricks, measured whole in AnalysePart): the
+        // valley between the stud rows of a 2x6 is not a seam between two (non-existent) 1x6.
+        perception::SplitCheck keep_split;
+        if (camera) {
+          keep_split = [&](const cv::Mat& whole, const std::vector<cv::Mat>& split) {
+            for (const cv::Mat& p : split) {
+              if (perception::FamilyMatchOfPart(ctx, p, box, ws.part_contours).member >= 0)
+                return true;
+            }
+            const perception::PartMatch m =
+                perception::FamilyMatchOfPart(ctx, whole, box, ws.part_contours);
+            return m.member < 0 && m.fill < kRowFill;
+          };
         }
+        const std::vector<cv::Mat> parts =
+            perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split, keep_split);
         // Bricks of a cluster share their yaw; parts meeting at right angles are one
         // connected object (an L or T), reported whole and flagged not graspable.
         if (parts.size() > 1 && HasPerpendicularParts(parts, ws.part_contours)) {
