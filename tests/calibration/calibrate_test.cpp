@@ -83,12 +83,13 @@ TEST(Calibrate, EighteenViewsGiveThePoseWithin2MmAndAFifthOfADegree) {
         truth.cy);
     EXPECT_LT(e.translation_mm, 2.0);
     EXPECT_LT(e.rotation_deg, 0.2);
-    // Intrinsics: the focal lengths within 0.5 %, the principal point within 1.5 pixels
-    // (MuJoCo's is at the image centre, ((W - 1)/2, (H - 1)/2) in pixel-centre terms).
+    // Intrinsics: the focal lengths within 0.5 %, the principal point within half a pixel
+    // (MuJoCo's is at the image centre, ((W - 1)/2, (H - 1)/2) in pixel-centre terms;
+    // measured -0.02..+0.24 px).
     EXPECT_LT(std::abs(e.fx) / truth.fx, 0.005);
     EXPECT_LT(std::abs(e.fy) / truth.fy, 0.005);
-    EXPECT_LT(std::abs(e.cx), 1.5);
-    EXPECT_LT(std::abs(e.cy), 1.5);
+    EXPECT_LT(std::abs(e.cx), 0.5);
+    EXPECT_LT(std::abs(e.cy), 0.5);
     EXPECT_EQ(est.width, 640);
     EXPECT_EQ(est.height, 480);
     std::ifstream in(dir / "report.json");

@@ -121,11 +121,12 @@ struct Floor {
   double recall = 0.995, precision = 0.995, centre_p95_m = 0.002, yaw_p95_deg = 2.0;
 };
 Floor FloorFor(const std::string& scene) {
-  // Measured (seeds 5000-5009, scenes with the 20 x 22 cm bin): clutter recall 0.905 precision
-  // 0.851 centre p95 6.9 mm yaw p95 3.15 deg; lighting recall 0.984 precision 0.928 centre
-  // p95 1.74 mm yaw p95 3.52 deg.
-  if (scene == "scenes/demo3_clutter.yaml") return {0.88, 0.83, 0.008, 3.8};
-  if (scene == "scenes/lighting.yaml") return {0.96, 0.90, 0.0022, 4.3};
+  // Measured (seeds 5000-5009, scenes with the 20 x 22 cm bin, truth camera with the principal
+  // point at ((W-1)/2, (H-1)/2), coarse pass at half resolution): clutter recall 0.874
+  // precision 0.883 centre p95 6.8 mm yaw p95 3.15 deg; lighting recall 0.984 precision 0.941
+  // centre p95 1.11 mm yaw p95 3.52 deg.
+  if (scene == "scenes/demo3_clutter.yaml") return {0.86, 0.86, 0.0075, 3.5};
+  if (scene == "scenes/lighting.yaml") return {0.97, 0.92, 0.0014, 3.9};
   return {};
 }
 
