@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "brickkit/errors.hpp"
@@ -34,16 +35,39 @@ Perception& Perception::operator=(Perception&&) noexcept = default;
 
 namespace {
 
+// A blob at least this full of its rectangle is measured whole as a row of bricks (see
+// AnalysePart's DecomposeRow, which takes rows from fill 0.85).
+constexpr double kRowFill = 0.85;
+
 // Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
+// f = 2, the usual case, has its own loop: the block sum unrolled, two rows at a time.
 void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels) {
   labels.create(crop.rows / f, crop.cols / f, CV_8U);
   const uint8_t* table = lut.data();
   for (int y = 0; y < labels.rows; ++y) {
     uint8_t* out = labels.ptr<uint8_t>(y);
     if (f == 1) {
+      // Four pixels per step, stored as one word: the stores cannot alias the loads.
       const uint8_t* p = crop.ptr<uint8_t>(y);
-      for (int x = 0; x < labels.cols; ++x, p += 3)
-        out[x] = table[ColourLut::Index(p[0], p[1], p[2])];
+      int x = 0;
+      for (; x + 4 <= labels.cols; x += 4, p += 12) {
+        const uint8_t four[4] = {
+            table[ColourLut::Index(p[0], p[1], p[2])], table[ColourLut::Index(p[3], p[4], p[5])],
+            table[ColourLut::Index(p[6], p[7], p[8])], table[ColourLut::Index(p[9], p[10], p[11])]};
+        std::memcpy(out + x, four, 4);
+      }
+      for (; x < labels.cols; ++x, p += 3) out[x] = table[ColourLut::Index(p[0], p[1], p[2])];
+      continue;
+    }
+    if (f == 2) {
+      const uint8_t* a = crop.ptr<uint8_t>(2 * y);
+      const uint8_t* b = crop.ptr<uint8_t>(2 * y + 1);
+      for (int x = 0; x < labels.cols; ++x, a += 6, b += 6) {
+        const int s0 = a[0] + a[3] + b[0] + b[3];
+        const int s1 = a[1] + a[4] + b[1] + b[4];
+        const int s2 = a[2] + a[5] + b[2] + b[5];
+        out[x] = table[ColourLut::Index(uint8_t(s0 >> 2), uint8_t(s1 >> 2), uint8_t(s2 >> 2))];
+      }
       continue;
     }
     const uint8_t* rows[4];
@@ -155,7 +179,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
 
   // 3. Segment at reduced resolution.
   int f = config_.downsample;
-  if (f == 0) f = result.crop.width >= 480 && min_area >= 200 ? 2 : 1;
+  if (f == 0) f = result.crop.width >= 480 ? 2 : 1;
   CoarseLabels(crop, f, ws.lut, ws.labels);
 
   perception::BlobContext ctx{
@@ -211,8 +235,23 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
           }
         }
         // 5. Split touching bricks, then fit, measure and check each part.
+        // With a camera, a split none of whose parts is a brick is refused when the blob is
+        // a brick or a clean rectangle (a row of bricks, measured whole in AnalysePart): the
+        // valley between the stud rows of a 2x6 is not a seam between two (non-existent) 1x6.
+        perception::SplitCheck keep_split;
+        if (camera) {
+          keep_split = [&](const cv::Mat& whole, const std::vector<cv::Mat>& split) {
+            for (const cv::Mat& p : split) {
+              if (perception::FamilyMatchOfPart(ctx, p, box, ws.part_contours).member >= 0)
+                return true;
+            }
+            const perception::PartMatch m =
+                perception::FamilyMatchOfPart(ctx, whole, box, ws.part_contours);
+            return m.member < 0 && m.fill < kRowFill;
+          };
+        }
         const std::vector<cv::Mat> parts =
-            perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split);
+            perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split, keep_split);
         // Bricks of a cluster share their yaw; parts meeting at right angles are one
         // connected object (an L or T), reported whole and flagged not graspable.
         if (parts.size() > 1 && HasPerpendicularParts(parts, ws.part_contours)) {
