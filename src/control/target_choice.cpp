@@ -121,6 +121,10 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
     // off its size's (two bricks end to end read as a longer one), may be several bricks
     // and would put them all in the kit.
     if (!MeasuredAsOneBrick(b)) continue;
+    // A size the cell does not stock is a misreading (part of a brick hidden or split off).
+    if (!cell.stock.empty() &&
+        std::find(cell.stock.begin(), cell.stock.end(), b.size) == cell.stock.end())
+      continue;
     // Seen in depth, a brick rests on the table (flat or on its side), not on something
     // else (a tool, another brick) that it would bring along.
     if (!frame.depth.empty() && !RestsOnTable(b)) continue;
