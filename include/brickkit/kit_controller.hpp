@@ -49,6 +49,13 @@ class KitController {
   // them along the table with the closed fingers so that the next image shows them apart.
   // False if no blob in `seen` can be pushed (or each was pushed twice already).
   bool PushApart(const DetectionResult& seen, const Order& need, bool cobot, Report* report);
+  // A brick of a needed colour with another brick lying on it (a person dropped one onto
+  // it): takes the one on top off and puts it down on free table. False if there is none, or
+  // no free place, or this run has set aside kMaxSetAside already.
+  bool SetAside(const DetectionResult& seen, const Order& need, bool cobot, Report* report);
+  // The free table nearest `from` (x, y in B): inside the fence, off the bin, nothing within
+  // 4 cm in the last frame's depth; nullopt if none.
+  std::optional<Eigen::Vector2d> FreeSpot(const Eigen::Vector2d& from) const;
   // Pushes blob `b` with the closed fingers: one half along its long axis (`along`), or one
   // end across it. False if there is no free, reachable way to do it.
   bool PushBlob(const Brick& b, bool along, bool cobot, Report* report);
@@ -77,6 +84,7 @@ class KitController {
     double side_area = 0;
   };
   std::vector<Released> released_;
+  int set_aside_ = 0;                       // bricks taken off others this run
   std::vector<Eigen::Vector2d> pushed_;     // where blobs were pushed this run
   std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
   Frame last_frame_;

@@ -234,6 +234,7 @@ json TrialRecord(const TrialResult& result, const std::string& family, const std
               {"wall_time_s", r["wall_time_s"]},
               {"limit_violations", r["limit_violations"]},
               {"pushes", r.value("pushes", 0)},
+              {"set_aside", r.value("set_aside", 0)},
               {"errors", r["errors"]},
               {"warnings", r["warnings"]},
               {"fault", nullptr},

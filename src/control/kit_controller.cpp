@@ -158,6 +158,79 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
   return false;
 }
 
+std::optional<Eigen::Vector2d> KitController::FreeSpot(const Eigen::Vector2d& from) const {
+  constexpr double kStep = 0.03, kRoom = 0.04;  // m
+  std::vector<Eigen::Vector2d> spots;
+  for (double x = cell_.fence_min.x() + kRoom; x <= cell_.fence_max.x() - kRoom; x += kStep)
+    for (double y = cell_.fence_min.y() + kRoom; y <= cell_.fence_max.y() - kRoom; y += kStep) {
+      const Eigen::Vector2d p(x, y);
+      const Eigen::Vector2d d = (p - cell_.bin_centre).cwiseAbs();
+      if (d.x() < cell_.bin_inner_half.x() + 0.05 && d.y() < cell_.bin_inner_half.y() + 0.05)
+        continue;
+      spots.push_back(p);
+    }
+  std::sort(spots.begin(), spots.end(),
+            [&](const auto& a, const auto& b) { return (a - from).norm() < (b - from).norm(); });
+  for (const Eigen::Vector2d& p : spots) {
+    if ((p - from).norm() < 0.06) continue;  // not back onto the pile it came from
+    const auto highest = HighestWithin(last_frame_, p, kRoom);
+    if (highest && *highest < 0.003) return p;
+  }
+  return std::nullopt;
+}
+
+bool KitController::SetAside(const DetectionResult& seen, const Order& need, bool cobot,
+                             Report* report) {
+  constexpr int kMaxSetAside = 3;
+  if (set_aside_ >= kMaxSetAside) return false;
+  for (const Brick& under : seen.bricks) {
+    if (!under.has_pose) continue;
+    for (const Brick& top : seen.bricks) {
+      if (&top == &under || !top.has_pose) continue;
+      // A pile with a needed brick in it (on top, maybe tilted, or under): the top one goes.
+      if (!need.count(under.colour) && !need.count(top.colour)) continue;
+      // Higher by a brick, and over it: lying on it, at least partly.
+      if (top.centre_B.z() < under.centre_B.z() + 0.004 || top.centre_B.z() > 0.06) continue;
+      if ((top.centre_B - under.centre_B).head<2>().norm() > 0.5 * (top.length + under.length))
+        continue;
+      const auto spot = FreeSpot(top.centre_B.head<2>());
+      if (!spot) return false;
+      ++set_aside_;
+      const Target t = ChooseGrasp(top, last_frame_, cell_.stock);
+      const Eigen::Vector3d grasp(t.at.x(), t.at.y(), top.centre_B.z() + 0.001);
+      PickMotionOptions motion = KitPickMotion(cell_, cobot);
+      const PickPlan take = PlanPicks(chain_, backend_.arm->state().q, {{grasp, t.yaw}}, motion);
+      if (!take.ok()) return false;
+      // Put down with its underside a few millimetres over the table.
+      const Eigen::Vector3d down(spot->x(), spot->y(), kBrickHeight + kStudHeight + 0.004);
+      if (!Move(take.segments[0].trajectory, nullptr, report).ok()) return false;
+      backend_.gripper->Move(t.opening, kOpenSpeed);
+      if (!Move(take.segments[1].trajectory, nullptr, report).ok()) return false;
+      // Whatever it is (a tilted brick reads narrower than it is): held if the fingers stop
+      // on something.
+      constexpr double kAnyWidth = 0.02;  // m either side of the expected width
+      const bool held = backend_.gripper->Grasp(t.width, cell_.grasp_speed, cell_.grasp_force,
+                                                kAnyWidth, kAnyWidth);
+      if (!Move(take.segments[2].trajectory, nullptr, report).ok()) return false;
+      if (held) {
+        const PickPlan put = PlanPicks(chain_, backend_.arm->state().q, {{down, t.yaw}}, motion);
+        if (!put.ok() || !Move(put.segments[0].trajectory, nullptr, report).ok() ||
+            !Move(put.segments[1].trajectory, nullptr, report).ok())
+          return false;
+        backend_.gripper->Move(t.opening, kOpenSpeed);
+        if (!Move(put.segments[2].trajectory, nullptr, report).ok()) return false;
+      } else {
+        backend_.gripper->Move(t.opening, kOpenSpeed);
+      }
+      report->warnings.push_back("set aside the " + top.colour + " brick lying on a " +
+                                 under.colour + " one" + (held ? "" : " (the grasp missed)"));
+      ++report->set_aside;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::optional<bool> KitController::PairProbe(const Brick& b) const {
   if (b.size.empty() || OnItsSide(b)) return std::nullopt;
   for (const Eigen::Vector2d& p : pushed_)
@@ -356,6 +429,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   released_.clear();
   pushed_.clear();
   pushed_to_.clear();
+  set_aside_ = 0;
   const double t0 = backend_.arm->state().time_s;
   auto now = [&] { return backend_.arm->state().time_s; };
 
@@ -506,6 +580,12 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
           retried.push_back(p);
         }
         put_back.clear();
+        continue;
+      }
+      if (SetAside(seen, choice_inputs.need, options.cobot, &report)) {
+        home_needed = true;
+        counted_at_home = false;
+        idle_since = now();
         continue;
       }
       if (PushApart(seen, choice_inputs.need, options.cobot, &report)) {
@@ -713,9 +793,22 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     pick.phases_s["release"] = now() - ts;
     Released let_go{motion.bin_B.head<2>(), b.colour};
     if (!b.size.empty()) {
-      const BrickSize& size = BrickSizeByName(b.size);
-      let_go.area = size.length * size.width;
-      let_go.side_area = size.length * (size.height + kStudHeight);
+      // A size the cell does not stock was a misreading (part of the brick hidden): it is the
+      // smallest stocked size at least that large, as the bin will show it.
+      const BrickSize* size = &BrickSizeByName(b.size);
+      if (!cell_.stock.empty() &&
+          std::find(cell_.stock.begin(), cell_.stock.end(), b.size) == cell_.stock.end()) {
+        const BrickSize* larger = nullptr;
+        for (const std::string& name : cell_.stock) {
+          const BrickSize& s = BrickSizeByName(name);
+          if (s.length * s.width >= size->length * size->width &&
+              (!larger || s.length * s.width < larger->length * larger->width))
+            larger = &s;
+        }
+        if (larger) size = larger;
+      }
+      let_go.area = size->length * size->width;
+      let_go.side_area = size->length * (size->height + kStudHeight);
     }
     released_.push_back(let_go);
     ++placed;

@@ -22,6 +22,7 @@ nlohmann::json ToJson(const Report& r) {
                       {"limit_violations", r.limit_violations},
                       {"protective_stops", r.protective_stops},
                       {"pushes", r.pushes},
+                      {"set_aside", r.set_aside},
                       {"errors", r.errors},
                       {"warnings", r.warnings},
                       {"shortfall", r.shortfall},

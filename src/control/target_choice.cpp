@@ -121,13 +121,15 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
     // off its size's (two bricks end to end read as a longer one), may be several bricks
     // and would put them all in the kit.
     if (!MeasuredAsOneBrick(b)) continue;
-    // A size the cell does not stock is a misreading (part of a brick hidden or split off).
-    if (!cell.stock.empty() &&
-        std::find(cell.stock.begin(), cell.stock.end(), b.size) == cell.stock.end())
-      continue;
+
     // Seen in depth, a brick rests on the table (flat or on its side), not on something
     // else (a tool, another brick) that it would bring along.
-    if (!frame.depth.empty() && !RestsOnTable(b)) continue;
+    // Flat on another brick (a person dropped it there) it can be taken too, if nothing is
+    // under the pads: they reach 8 mm down its 11 mm, not the brick below.
+    const bool on_a_brick = std::abs(b.centre_B.z() - (2 * kBrickHeight + kStudHeight)) <= 0.003;
+    if (!frame.depth.empty() && !RestsOnTable(b) &&
+        !(on_a_brick && ChooseGrasp(b, frame, cell.stock).clear))
+      continue;
     bool blocked = false;
     for (const Eigen::Vector2d& g : inputs.given_up) blocked = blocked || (g - xy).norm() < 0.01;
     if (blocked) continue;

@@ -144,7 +144,7 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
     result.exit_code = 3;
   }
   report.bin_truth = cell_sim.truth().BinContents();
-  report.warnings = monitor.anomalies();
+  for (const std::string& a : monitor.anomalies()) report.warnings.push_back(a);
   report.meta = {{"scene", spec.scene.name},
                  {"seed", spec.seed},
                  {"backend", "sim"},
