@@ -439,6 +439,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   // taken with the arm elsewhere (over the next brick, or at home at the end).
   Order in_bin;                           // verified by an image of the bin
   Order pending;                          // released since the last verification
+  Order dropped_near_bin;                 // dropped on the way, maybe into the bin
   std::vector<Eigen::Vector2d> given_up;  // places where a brick could not be picked
   // Bricks put back because a touching piece came up with them, and those tried once more.
   std::vector<Eigen::Vector2d> put_back, retried;
@@ -459,9 +460,23 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   // otherwise a lower count than expected (the arm may hide part of the bin) leaves the
   // releases pending until a later look.
   auto verify_bin = [&](bool final) {
-    if (pending.empty() && !final) return;
+    if (pending.empty() && dropped_near_bin.empty() && !final) return;
     const Order counted = CountBin(Perceive(options, final ? "bin_final" : "bin"));
     if (options.observer != nullptr) options.observer->OnBinCount(final, counted);
+    // A brick dropped on the way may have fallen into the bin: one more of its colour than
+    // expected is that brick, part of the kit.
+    for (auto it = dropped_near_bin.begin(); it != dropped_near_bin.end();) {
+      const auto& [c, n] = *it;
+      const int extra = (counted.count(c) ? counted.at(c) : 0) - in_bin[c] - pending[c];
+      if (extra > 0) {
+        pending[c] += std::min(extra, n);
+        report.warnings.push_back("a dropped " + c + " brick fell into the bin: counted");
+        it = dropped_near_bin.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    if (pending.empty() && !final) return;
     bool all_seen = true;
     for (const auto& [c, n] : pending)
       all_seen = all_seen && counted.count(c) && counted.at(c) >= in_bin[c] + n;
@@ -785,6 +800,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     }
     if (dropped) {
       pick.outcome = "dropped";
+      ++dropped_near_bin[b.colour];
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
       report.picks.push_back(pick);
