@@ -85,6 +85,7 @@ class KitController {
   };
   std::vector<Released> released_;
   int set_aside_ = 0;                       // bricks taken off others this run
+  std::optional<JointVector> over_bin_q_;   // the arm after its last release, over the bin
   std::vector<Eigen::Vector2d> pushed_;     // where blobs were pushed this run
   std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
   Frame last_frame_;

@@ -300,6 +300,15 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, Report* rep
           !Move(plan.segments[1].trajectory, nullptr, report).ok() ||
           !Move(push, nullptr, report).ok() || !Move(up, nullptr, report).ok())
         throw BackendError("the arm stopped while pushing touching bricks apart");
+      // Out of the way of the camera for the next look: where the arm waits after a release,
+      // over the bin (from its rest posture the next approach would be twice as long).
+      if (over_bin_q_) {
+        MotionOptions mo;
+        mo.cobot = cobot;
+        if (!Move(PlanJointMove(chain_, backend_.arm->state().q, *over_bin_q_, mo), nullptr, report)
+                 .ok())
+          throw BackendError("the arm stopped on its way back from a push");
+      }
       // Where it was and, if it moved whole (stuck bricks), about where it is now: a blob
       // pushed twice is not pushed again wherever it went.
       pushed_.push_back(c);
@@ -429,6 +438,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   released_.clear();
   pushed_.clear();
   pushed_to_.clear();
+  over_bin_q_.reset();
   set_aside_ = 0;
   const double t0 = backend_.arm->state().time_s;
   auto now = [&] { return backend_.arm->state().time_s; };
@@ -807,6 +817,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       continue;
     }
     pick.phases_s["release"] = now() - ts;
+    over_bin_q_ = backend_.arm->state().q;
     Released let_go{motion.bin_B.head<2>(), b.colour};
     if (!b.size.empty()) {
       // A size the cell does not stock was a misreading (part of the brick hidden): it is the
