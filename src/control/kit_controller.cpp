@@ -789,11 +789,15 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
         PlanVerticalMove(chain_, backend_.arm->state().q,
                          cell_.bin_floor_z + kReleaseAboveFloor - release_z, motion.motion, &lower);
     if (low_release) {
+      // The fingers losing the brick down here (it met the floor or a brick in the bin and
+      // turned in the pads) let it go a few centimetres over its slot: it is in the bin, and
+      // the arm stops lowering.
+      bool let_go = false;
       const ExecutionResult lr = Move(
           lower,
           [&](const ArmState&) {
-            dropped = !backend_.gripper->state().is_grasped;
-            return !dropped;
+            let_go = !backend_.gripper->state().is_grasped;
+            return !let_go;
           },
           &report);
       if (lr.status == ExecutionResult::Status::kRejected) break;
