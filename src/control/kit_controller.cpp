@@ -330,13 +330,14 @@ Order KitController::CountBin(const DetectionResult& detections) const {
   struct Blob {
     std::string colour;
     Eigen::Vector2d xy;
-    double area = 0;  // m^2 seen of it from above
+    double area = 0;     // m^2 seen of it from above
+    bool whole = false;  // a detection measured as one whole family member
   };
   const CameraModel& cam = last_frame_.camera;
   std::vector<Blob> blobs;
   for (const Brick& b : detections.bricks)
     if (b.has_pose && InBin(b.centre_B.head<2>()))
-      blobs.push_back({b.colour, b.centre_B.head<2>(), b.length * b.width});
+      blobs.push_back({b.colour, b.centre_B.head<2>(), b.length * b.width, MeasuredAsOneBrick(b)});
   for (const Rejection& r : detections.rejected) {
     const auto p = cam.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
     if (!p || !InBin(p->head<2>())) continue;
@@ -357,6 +358,8 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     std::string colour;
     Eigen::Vector2d xy = Eigen::Vector2d::Zero();
     double area = 0;
+    int whole = 0;   // whole bricks seen in it
+    int pieces = 0;  // other blobs in it that are not specks
   };
   std::map<int, Group> groups;
   for (size_t i = 0; i < blobs.size(); ++i) {
@@ -364,6 +367,10 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     g.colour = blobs[i].colour;
     g.xy = blobs[i].xy;
     g.area += blobs[i].area;
+    if (blobs[i].whole)
+      ++g.whole;
+    else if (blobs[i].area >= 0.3e-4)
+      ++g.pieces;
   }
   // A group seen much larger than the brick released at its slot is more than one brick
   // (two that came up together land as one blob): each brick's worth of area counts.
@@ -386,6 +393,10 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     if (nearest && nearest->area > 0 && g.area > kSecondBrick * nearest->area &&
         g.area > kSecondBrickOverSide * nearest->side_area)
       n = std::max(2, static_cast<int>(std::lround(g.area / nearest->area)));
+    // A whole brick seen beside other pieces of its colour: a tilted brick shows in pieces,
+    // but not also whole, so each piece beside it is another brick (one that came up with it
+    // standing on its end, say).
+    if (g.whole > 0) n = std::max(n, g.whole + g.pieces);
     found[g.colour] += n;
   }
   return found;
