@@ -528,14 +528,18 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     }
   };
 
+  // To the rest posture, out of the camera's view; false if the arm stopped on the way.
+  auto go_home = [&] {
+    MotionOptions mo;
+    mo.cobot = options.cobot;
+    return Move(PlanJointMove(chain_, backend_.arm->state().q, Home(), mo), nullptr, &report).ok();
+  };
+
   for (;;) {
     if (remaining().empty()) {
       // All released: home, where the bin is in full view, and count it.
       if (home_needed) {
-        const JointVector home = Home();
-        MotionOptions mo;
-        mo.cobot = options.cobot;
-        Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
+        go_home();
         home_needed = false;
       }
       const int released = placed;
@@ -593,11 +597,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (choice.candidates.empty()) {
       if (home_needed) {
         // The arm, up by the bin, can hide much of the table: look again from out of view.
-        MotionOptions mo;
-        mo.cobot = options.cobot;
-        if (!Move(PlanJointMove(chain_, backend_.arm->state().q, Home(), mo), nullptr, &report)
-                 .ok())
-          break;
+        if (!go_home()) break;
         home_needed = false;
         continue;
       }
@@ -646,11 +646,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       const auto highest =
           HighestWithin(last_frame_, target->brick.centre_B.head<2>(), kLookAround);
       if (highest && *highest > kArmAbove) {
-        MotionOptions mo;
-        mo.cobot = options.cobot;
-        if (!Move(PlanJointMove(chain_, backend_.arm->state().q, Home(), mo), nullptr, &report)
-                 .ok())
-          break;
+        if (!go_home()) break;
         home_needed = false;
         continue;
       }
@@ -871,12 +867,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     }
   }
 
-  if (home_needed) {  // stopped early: still go home
-    const JointVector home = Home();
-    MotionOptions mo;
-    mo.cobot = options.cobot;
-    Move(PlanJointMove(chain_, backend_.arm->state().q, home, mo), nullptr, &report);
-  }
+  if (home_needed) go_home();  // stopped early: still go home
   if (!counted_at_home) verify_bin(true);
   backend_.gripper->Move(0.08, kOpenSpeed);
 
