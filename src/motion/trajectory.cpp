@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "brickkit/errors.hpp"
 #include "brickkit/inverse_kinematics.hpp"
@@ -38,6 +39,114 @@ JointTrajectory Sample(double duration, F&& q_of_t) {
   for (int k = 0; k <= n; ++k)
     out.positions.push_back(q_of_t(std::min(k * kControlPeriod, duration)));
   return out;
+}
+
+// A straight TCP line as a joint path: q at every millimetre of it (exact IK from the point
+// before), and its first three derivatives by the path length, by finite differences. The joint
+// stream of a timing s(t) then follows without IK: velocity q' s', acceleration
+// q' s'' + q'' s'^2, jerk q' s''' + 3 q'' s' s'' + q''' s'^3 (primes on s: time derivatives).
+class JointPath {
+ public:
+  // False if a point of the line has no IK solution.
+  bool Build(const Chain& chain, const JointVector& q0, const Eigen::Isometry3d& X0,
+             const Eigen::Vector3d& delta, const IkOptions& ik) {
+    const double h = delta.norm();
+    const int n = std::max(8, static_cast<int>(std::ceil(h / 0.001)));
+    step_ = h / n;
+    q_.assign(n + 1, q0);
+    for (int k = 1; k <= n; ++k) {
+      Eigen::Isometry3d X = X0;
+      X.translation() += delta * (double(k) / n);
+      const IkResult r = SolveIk(chain, X, q_[k - 1], ik);
+      if (r.status != IkStatus::kSolved) return false;
+      q_[k] = r.q;
+    }
+    d1_ = Differentiate(q_);
+    d2_ = Differentiate(d1_);
+    d3_ = Differentiate(d2_);
+    return true;
+  }
+
+  // The largest joint velocity, acceleration or jerk along the profile, as a fraction of its
+  // limit.
+  double PeakRatio(const DoubleSProfile& profile, const std::array<JointLimits, kChainDof>& limits,
+                   double sample_period) const {
+    double worst = 0;
+    const double T = profile.duration();
+    const int m = std::max(2, static_cast<int>(std::ceil(T / sample_period)));
+    constexpr double kDt = 1e-6;  // s, to difference the profile's acceleration into its jerk
+    for (int k = 0; k <= m; ++k) {
+      const double t = T * k / m;
+      double s, sd, sdd, s_next, sd_next, sdd_next;
+      profile.Evaluate(t, &s, &sd, &sdd);
+      profile.Evaluate(std::min(T, t + kDt), &s_next, &sd_next, &sdd_next);
+      const double sddd = (sdd_next - sdd) / kDt;
+      const double x = std::clamp(s / step_, 0.0, double(q_.size() - 1));
+      const int i = std::min(static_cast<int>(x), static_cast<int>(q_.size()) - 2);
+      const double f = x - i;
+      for (int j = 0; j < kChainDof; ++j) {
+        const double d1 = (1 - f) * d1_[i][j] + f * d1_[i + 1][j];
+        const double d2 = (1 - f) * d2_[i][j] + f * d2_[i + 1][j];
+        const double d3 = (1 - f) * d3_[i][j] + f * d3_[i + 1][j];
+        worst = std::max(
+            {worst, std::abs(d1 * sd) / limits[j].velocity,
+             std::abs(d1 * sdd + d2 * sd * sd) / limits[j].acceleration,
+             std::abs(d1 * sddd + 3 * d2 * sd * sdd + d3 * sd * sd * sd) / limits[j].jerk});
+      }
+    }
+    return worst;
+  }
+
+ private:
+  std::vector<JointVector> Differentiate(const std::vector<JointVector>& f) const {
+    const size_t n = f.size();
+    std::vector<JointVector> d(n);
+    for (size_t k = 1; k + 1 < n; ++k) d[k] = (f[k + 1] - f[k - 1]) / (2 * step_);
+    d[0] = (-3 * f[0] + 4 * f[1] - f[2]) / (2 * step_);
+    d[n - 1] = (3 * f[n - 1] - 4 * f[n - 2] + f[n - 3]) / (2 * step_);
+    return d;
+  }
+
+  double step_ = 0;
+  std::vector<JointVector> q_, d1_, d2_, d3_;
+};
+
+// The fastest Cartesian double-S profile (velocity, acceleration and jerk within the caps given
+// in *v, *a, *j) whose joint stream the path predicts within `ratio` of every joint limit.
+// Velocity and acceleration bind in different places (near the base the path bends, and the
+// q'' s'^2 term dominates), so slowing all three by one factor wastes time: for each cruise
+// velocity, bisect on the acceleration (jerk scaled with it) and keep the shortest move.
+void FastestProfile(const JointPath& path, const std::array<JointLimits, kChainDof>& limits,
+                    double h, double ratio, double* v, double* a, double* j) {
+  constexpr double kSamplePeriod = 0.004;  // s
+  const double v_cap = *v, a_cap = *a, j_cap = *j;
+  auto profile = [&](double vk, double lambda) {
+    return DoubleSProfile(h, vk, a_cap * lambda, j_cap * std::pow(lambda, 1.5));
+  };
+  double best = std::numeric_limits<double>::infinity();
+  for (double vk = v_cap; vk > 0.02 * v_cap; vk *= 0.85) {
+    auto fits = [&](double lambda) {
+      return path.PeakRatio(profile(vk, lambda), limits, kSamplePeriod) <= ratio;
+    };
+    double lo = 0, hi = 1;
+    if (fits(1)) {
+      lo = 1;
+    } else {
+      for (int k = 0; k < 9; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (fits(mid) ? lo : hi) = mid;
+      }
+    }
+    if (lo <= 0) continue;
+    const double d = profile(vk, lo).duration();
+    if (d > 1.25 * best) break;  // slower cruise only gets slower from here
+    if (d < best) {
+      best = d;
+      *v = vk;
+      *a = a_cap * lo;
+      *j = j_cap * std::pow(lo, 1.5);
+    }
+  }
 }
 
 }  // namespace
@@ -155,6 +264,11 @@ bool PlanStraightMove(const Chain& chain, const JointVector& q0, const Eigen::Ve
   double v = TcpSpeedCap(options);
   double a = kCartesianAcceleration * s * s;
   double j = kCartesianJerk * s * s * s;
+  // Start from the fastest profile the path predicts within the limits (a little inside the
+  // margin: the prediction interpolates the path); the 1 kHz stream below is the check.
+  JointPath path;
+  if (!path.Build(chain, q0, X0, delta, exact)) return false;
+  FastestProfile(path, chain.limits(), h, 0.97 * options.limit_margin, &v, &a, &j);
   for (int attempt = 0; attempt < 12; ++attempt) {
     const DoubleSProfile profile(h, v, a, j);
     JointTrajectory trajectory;

@@ -145,5 +145,39 @@ TEST(VerticalMove, StraightAtConstantOrientationWithinLimits) {
   }
 }
 
+TEST(VerticalMove, AsFastAsTheJointsAllowNearTheBaseToo) {
+  // Near the base the joint path bends (joints 2 and 4 swing), so joint acceleration binds
+  // through the q'' v^2 term, not the Cartesian acceleration: the planner must not slow the
+  // whole profile for it (slowing velocity, acceleration and jerk by one factor took up to
+  // 1.69 s for these 19 cm; the joints allow about 1.15 s).
+  const LimitChecker checker(Panda().limits());
+  double slowest = 0;
+  for (const Eigen::Vector2d xy : {Eigen::Vector2d(0.31, 0.21), Eigen::Vector2d(0.55, 0.09)}) {
+    for (double yaw = 0; yaw < M_PI; yaw += M_PI / 8) {
+      const IkResult hover = SolveTopDownIk(Panda(), Eigen::Vector3d(xy.x(), xy.y(), 0.2), yaw,
+                                            JointVector(panda::kHomeQ.data()));
+      ASSERT_EQ(hover.status, IkStatus::kSolved);
+      JointTrajectory down, up;
+      ASSERT_TRUE(PlanVerticalMove(Panda(), hover.q, -0.19, MotionOptions{}, &down));
+      ASSERT_TRUE(PlanVerticalMove(Panda(), down.positions.back(), 0.19, MotionOptions{}, &up));
+      for (const JointTrajectory* t : {&down, &up}) {
+        const auto v = checker.Check(t->positions);
+        ASSERT_FALSE(v.has_value()) << v->Describe();
+        // Some joint's velocity, acceleration or jerk comes close to its limit.
+        LimitChecker peaks(Panda().limits());
+        peaks.Reset(t->positions.front());
+        for (const auto& q : t->positions) peaks.Push(q);
+        const double peak = std::max({peaks.peak_velocity_ratio().maxCoeff(),
+                                      peaks.peak_acceleration_ratio().maxCoeff(),
+                                      peaks.peak_jerk_ratio().maxCoeff()});
+        EXPECT_GT(peak, 0.9) << xy.transpose() << " yaw " << yaw;
+        slowest = std::max(slowest, t->duration());
+      }
+    }
+  }
+  std::printf("vertical 0.19 m, slowest over the yaws: %.3f s\n", slowest);
+  EXPECT_LT(slowest, 1.25);  // the even slow-down: 1.69 s
+}
+
 }  // namespace
 }  // namespace brickkit
