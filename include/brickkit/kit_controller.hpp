@@ -57,12 +57,17 @@ class KitController {
   // 4 cm in the last frame's depth; nullopt if none.
   std::optional<Eigen::Vector2d> FreeSpot(const Eigen::Vector2d& from) const;
   // Pushes blob `b` with the closed fingers: one half along its long axis (`along`), or one
-  // end across it. False if there is no free, reachable way to do it.
-  bool PushBlob(const Brick& b, bool along, bool cobot, Report* report);
+  // end across it; `why` goes in the progress line. False if there is no free, reachable way
+  // to do it.
+  bool PushBlob(const Brick& b, bool along, bool cobot, const std::string& why, Report* report);
   // Whether `b` could as well be two bricks the cell holds, touching, and has not been pushed
   // yet to find out: true, side by side (push one half along); false, end to end (push one end
   // across); nullopt, it can only be itself.
   std::optional<bool> PairProbe(const Brick& b) const;
+  // How often the blob at `xy` has been pushed, following it where it went.
+  int TimesPushed(const Eigen::Vector2d& xy) const;
+  // Where blobs were pushed, and about where each went if it moved whole.
+  std::vector<Eigen::Vector2d> Probed() const;
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;
@@ -88,9 +93,11 @@ class KitController {
   std::optional<JointVector> over_bin_q_;   // the arm after its last release, over the bin
   std::vector<Eigen::Vector2d> pushed_;     // where blobs were pushed this run
   std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
+  std::vector<int> push_count_;             // how often that blob had been pushed, this one too
   Frame last_frame_;
   int frame_index_ = 0;
   bool cobot_ = false;
+  std::ostream* progress_ = nullptr;  // KitRunOptions::progress of the run
 };
 
 }  // namespace brickkit

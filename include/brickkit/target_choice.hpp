@@ -5,11 +5,14 @@
 // Candidates: graspable bricks (score >= cell.min_score) of a colour still needed, inside the
 // fence (in height too), measured as one family member, resting on the table (when the frame
 // has depth), not where a pick was given up. Among them: red before blue before the rest;
-// those with room for the fingers first; then the cell's strategy (left-most in the image, or
-// nearest to the TCP).
+// those with room for the fingers first; then those that cannot be two bricks (a probe push
+// costs about 3 s, so a brick that may be a pair waits until no other of its colour is left);
+// then the cell's strategy (left-most in the image, or nearest to the TCP).
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "brickkit/cell_config.hpp"
@@ -28,6 +31,11 @@ inline constexpr double kPadReach = 0.009;  // m, the Franka Hand's pads reach b
 bool MeasuredAsOneBrick(const Brick& b);
 // Whether perception saw `b` lying on its side (the face seen is its length by its height).
 bool OnItsSide(const Brick& b);
+// Whether two touching bricks of `stock` (empty: the family) could look like `b`, so that only a
+// push tells them apart: two of one size side by side (true: push one half along the long axis)
+// or two sizes end to end (false: push one end across). nullopt: only one brick looks like
+// that, or two equal halves end to end (the grasp takes one half, see ChooseGrasp).
+std::optional<bool> MayBeAPair(const Brick& b, const std::vector<std::string>& stock);
 
 struct Target {
   Brick brick;
@@ -42,6 +50,8 @@ struct Target {
   // Centres (x, y in B) of the detections of its colour that touch it: if one of them leaves
   // the table with it, the fingers hold more than this brick.
   std::vector<Eigen::Vector2d> touching;
+  // MayBeAPair, unless it was pushed already (then it held together: one brick).
+  std::optional<bool> probe;
 };
 
 // What the choice depends on besides the image.
@@ -49,6 +59,7 @@ struct ChoiceInputs {
   Order need;                                       // bricks still to pick, per colour
   std::vector<Eigen::Vector2d> given_up;            // places (x, y in B) where a pick was given up
   Eigen::Vector3d tcp_B = Eigen::Vector3d::Zero();  // the TCP when the frame was taken
+  std::vector<Eigen::Vector2d> probed;  // blobs pushed already, before and after (x, y in B)
 };
 
 struct TargetChoice {

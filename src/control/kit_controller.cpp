@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
@@ -146,14 +147,42 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
   for (const Brick& b : seen.bricks) {
     if (!b.has_pose || !need.count(b.colour) || MeasuredAsOneBrick(b)) continue;
     if (b.centre_B.z() > 0.03) continue;  // not a blob lying on the table
-    int times = 0;
-    for (size_t i = 0; i < pushed_.size(); ++i)
-      times += (pushed_[i] - b.centre_B.head<2>()).norm() < 0.03 ||
-               (pushed_to_[i] - b.centre_B.head<2>()).norm() < 0.03;
-    if (times >= 2) continue;
+    if (TimesPushed(b.centre_B.head<2>()) >= 2) continue;
     // Side by side (wider than any one brick): push one half along the long axis. End to end:
     // push one end across.
-    if (PushBlob(b, b.width > 0.020, cobot, report)) return true;
+    if (PushBlob(b, b.width > 0.020, cobot, "touching bricks, read as no one brick", report))
+      return true;
+  }
+  // A blob of a needed colour that perception read as no brick at all (three bricks in a
+  // clump, one partly over another): too large for one brick, it is shoved along x through one
+  // half of it. A piece smaller than that is one brick seen oddly (on its end, tilted).
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const BrickSize& s : BrickFamily())
+    if (cell_.stock.empty() ||
+        std::find(cell_.stock.begin(), cell_.stock.end(), s.name) != cell_.stock.end())
+      smallest = std::min(smallest, s.length * s.width);
+  const CameraModel& cam = last_frame_.camera;
+  for (const Rejection& r : seen.rejected) {
+    if (!need.count(r.colour)) continue;
+    const auto p = cam.BackProjectToPlane(r.u, r.v, kBrickHeight + kStudHeight);
+    if (!p) continue;
+    const Eigen::Vector2d xy = p->head<2>();
+    if ((xy.array() < cell_.fence_min.array()).any() ||
+        (xy.array() > cell_.fence_max.array()).any() || InBin(xy))
+      continue;
+    const double d = (cam.X_BC.inverse() * *p).z();
+    const double area = r.area_px * (d / cam.fx) * (d / cam.fy);
+    if (area < 1.5 * smallest) continue;
+    const auto top = HighestWithin(last_frame_, xy, 0.01);
+    if (top && *top > 0.03) continue;  // on something tall: not a blob lying on the table
+    if (TimesPushed(xy) >= 2) continue;
+    Brick b;
+    b.colour = r.colour;
+    b.has_pose = true;
+    b.centre_B = Eigen::Vector3d(xy.x(), xy.y(), top.value_or(kBrickHeight + kStudHeight));
+    b.yaw = 0;
+    b.length = b.width = std::sqrt(area);
+    if (PushBlob(b, true, cobot, "a blob of no brick size", report)) return true;
   }
   return false;
 }
@@ -232,32 +261,30 @@ bool KitController::SetAside(const DetectionResult& seen, const Order& need, boo
 }
 
 std::optional<bool> KitController::PairProbe(const Brick& b) const {
-  if (b.size.empty() || OnItsSide(b)) return std::nullopt;
-  for (const Eigen::Vector2d& p : pushed_)
+  for (const Eigen::Vector2d& p : Probed())
     if ((p - b.centre_B.head<2>()).norm() < 0.045) return std::nullopt;  // probed: held together
-  std::vector<BrickSize> stock;
-  for (const BrickSize& s : BrickFamily())
-    if (cell_.stock.empty() ||
-        std::find(cell_.stock.begin(), cell_.stock.end(), s.name) != cell_.stock.end())
-      stock.push_back(s);
-  const BrickSize& me = BrickSizeByName(b.size);
-  constexpr double kSame = 0.0012;  // m; two bricks touch with a fraction of a mm between
-  // Two of one size side by side: same length, half the width.
-  for (const BrickSize& s : stock)
-    if (std::abs(s.length - me.length) < kSame && std::abs(2 * s.width - me.width) < kSame)
-      return true;
-  // Two end to end: same width, lengths that add up. Two equal halves need no push: the
-  // grasp takes one half (ChooseGrasp).
-  for (const BrickSize& s : stock)
-    for (const BrickSize& t : stock)
-      if (std::abs(s.width - me.width) < kSame && std::abs(t.width - me.width) < kSame &&
-          std::abs(s.length + t.length - me.length) < kSame &&
-          std::abs(s.length - t.length) >= kSame)
-        return false;
-  return std::nullopt;
+  return MayBeAPair(b, cell_.stock);
 }
 
-bool KitController::PushBlob(const Brick& b, bool along, bool cobot, Report* report) {
+int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
+  // A blob that moved whole is found again near where it was pushed to: it carries the count
+  // of that push (a blob shoved along the table is not pushed again and again).
+  constexpr double kSameBlob = 0.03;  // m
+  int times = 0;
+  for (size_t i = 0; i < pushed_.size(); ++i)
+    if ((pushed_[i] - xy).norm() < kSameBlob || (pushed_to_[i] - xy).norm() < kSameBlob)
+      times = std::max(times, push_count_[i]);
+  return times;
+}
+
+std::vector<Eigen::Vector2d> KitController::Probed() const {
+  std::vector<Eigen::Vector2d> out = pushed_;
+  out.insert(out.end(), pushed_to_.begin(), pushed_to_.end());
+  return out;
+}
+
+bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::string& why,
+                             Report* report) {
   constexpr double kPushZ = 0.003 + kPadReach;  // TCP height: the pads' bottom 3 mm up
   constexpr double kLeadIn = 0.025;             // m from the blob's edge to the fingers' start
   {
@@ -311,9 +338,17 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, Report* rep
       }
       // Where it was and, if it moved whole (stuck bricks), about where it is now: a blob
       // pushed twice is not pushed again wherever it went.
+      push_count_.push_back(TimesPushed(c) + 1);
       pushed_.push_back(c);
       pushed_to_.push_back(c + sense * dir * (0.5 * extent + 0.01));
       ++report->pushes;
+      if (progress_ != nullptr) {
+        std::ostringstream line;
+        line << std::fixed << std::setprecision(3) << "push: " << b.colour << " "
+             << (b.size.empty() ? "blob" : b.size) << " at (" << c.x() << ", " << c.y() << "), "
+             << (along ? "one half along" : "one end across") << ": " << why;
+        *progress_ << line.str() << "\n" << std::flush;
+      }
       return true;
     }
   }
@@ -449,7 +484,9 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   released_.clear();
   pushed_.clear();
   pushed_to_.clear();
+  push_count_.clear();
   over_bin_q_.reset();
+  progress_ = options.progress;
   set_aside_ = 0;
   const double t0 = backend_.arm->state().time_s;
   auto now = [&] { return backend_.arm->state().time_s; };
@@ -477,6 +514,20 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       if (n > in_bin[c] + pending[c]) r[c] = n - in_bin[c] - pending[c];
     return r;
   };
+  // Every pick in the report, and its progress line (placed or not).
+  auto record = [&](const PickRecord& pick) {
+    report.picks.push_back(pick);
+    if (options.progress == nullptr) return;
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(2) << "pick " << report.picks.size() << ": "
+         << pick.colour << " " << (pick.size.empty() ? "brick" : pick.size) << " at ("
+         << std::setprecision(3) << pick.target_B[0] << ", " << pick.target_B[1]
+         << std::setprecision(2) << ") attempt " << pick.attempts << " " << pick.outcome;
+    for (const auto& [phase, t] : pick.phases_s) line << " " << phase << " " << t;
+    line << " s | to go: " << Describe(remaining());
+    *options.progress << line.str() << "\n" << std::flush;
+  };
+
   // Counts the bin. `final`: trust the count whatever it says (the arm is out of the way);
   // otherwise a lower count than expected (the arm may hide part of the bin) leaves the
   // releases pending until a later look.
@@ -591,7 +642,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
 
     // Candidates and the target (src/control/target_choice.cpp, shared with brickkit replay).
     const ChoiceInputs choice_inputs{
-        remaining(), given_up, ForwardKinematics(chain_, backend_.arm->state().q).translation()};
+        remaining(), given_up, ForwardKinematics(chain_, backend_.arm->state().q).translation(),
+        Probed()};
     const TargetChoice choice = ChooseTarget(seen, last_frame_, cell_, choice_inputs);
     if (options.observer != nullptr) options.observer->OnChoice(choice_inputs, choice);
     if (choice.candidates.empty()) {
@@ -655,7 +707,10 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
     // to be one), a pair comes apart.
     if (const auto along = PairProbe(target->brick);
-        along && PushBlob(target->brick, *along, options.cobot, &report)) {
+        along &&
+        PushBlob(target->brick, *along, options.cobot,
+                 *along ? "may be two bricks side by side" : "may be two bricks end to end",
+                 &report)) {
       home_needed = true;
       counted_at_home = false;
       continue;
@@ -689,7 +744,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       given_up.push_back(xy);
       pick.outcome = "unreachable";
       pick.cycle_s = now() - pick_start;
-      report.picks.push_back(pick);
+      record(pick);
       continue;
     }
     auto segment = [&](const char* phase) -> const JointTrajectory& {
@@ -732,7 +787,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                                 ") after " + std::to_string(attempts_here) + " attempts");
       }
       pick.cycle_s = now() - pick_start;
-      report.picks.push_back(pick);
+      record(pick);
       continue;
     }
     if (!Move(segment("lift"), nullptr, &report).ok()) break;
@@ -741,7 +796,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       backend_.gripper->Move(0.08, kOpenSpeed);
       pick.outcome = "slipped";
       pick.cycle_s = now() - pick_start;
-      report.picks.push_back(pick);
+      record(pick);
       continue;
     }
     // Transfer, watching the fingers: a drop stops the arm.
@@ -784,7 +839,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                                 " came up with a touching piece (a connected shape or stuck " +
                                 "bricks): put back, not kitted");
       pick.cycle_s = now() - pick_start;
-      report.picks.push_back(pick);
+      record(pick);
       continue;
     }
     // Lower straight down into the slot before letting go: a brick dropped from a few mm
@@ -824,7 +879,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       ++dropped_near_bin[b.colour];
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
-      report.picks.push_back(pick);
+      record(pick);
       continue;
     }
     pick.phases_s["release"] = now() - ts;
@@ -854,17 +909,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     pick.outcome = "placed";
     idle_since = now();
     pick.cycle_s = now() - pick_start;
-    report.picks.push_back(pick);
-    if (options.progress != nullptr) {
-      std::ostringstream line;
-      line << std::fixed << std::setprecision(2) << "pick " << report.picks.size() << ": "
-           << pick.colour << " " << (pick.size.empty() ? "brick" : pick.size) << " at ("
-           << std::setprecision(3) << pick.target_B[0] << ", " << pick.target_B[1]
-           << std::setprecision(2) << ") attempt " << pick.attempts << " " << pick.outcome;
-      for (const auto& [phase, t] : pick.phases_s) line << " " << phase << " " << t;
-      line << " s | to go: " << Describe(remaining());
-      *options.progress << line.str() << "\n" << std::flush;
-    }
+    record(pick);
   }
 
   if (home_needed) go_home();  // stopped early: still go home

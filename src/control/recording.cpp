@@ -223,9 +223,12 @@ void Recorder::OnHazard(bool hazard) { Decision({{"kind", "hazard"}, {"hazard", 
 void Recorder::OnChoice(const ChoiceInputs& inputs, const TargetChoice& choice) {
   json given_up = json::array();
   for (const Eigen::Vector2d& g : inputs.given_up) given_up.push_back(Vec(g));
+  json probed = json::array();
+  for (const Eigen::Vector2d& p : inputs.probed) probed.push_back(Vec(p));
   json d = {{"kind", "choice"},
             {"need", inputs.need},
             {"given_up", given_up},
+            {"probed", probed},
             {"tcp_B", Vec(inputs.tcp_B)}};
   d.update(ChoiceJson(choice));
   Decision(d);

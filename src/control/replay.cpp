@@ -259,6 +259,12 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
           const json holder = {{"xy", g}};
           in.given_up.push_back(w.Vector(holder, "xy", 2));
         }
+        // Recordings before the field existed have none: no blob pushed.
+        if (d.contains("probed")) {
+          const json& probed = d["probed"];
+          if (!probed.is_array()) w.Fail("field 'probed' is not a list");
+          for (const json& p : probed) in.probed.push_back(w.Vector(json{{"xy", p}}, "xy", 2));
+        }
         in.tcp_B = ForwardKinematics(chain, f.q).translation();
         const TargetChoice now = ChooseTarget(seen, f.frame, cell, in);
         const json& recorded = w.Field(d, "chosen");

@@ -66,6 +66,29 @@ bool TwoEndToEnd(const std::string& size, const std::vector<std::string>& stock)
   return false;
 }
 
+std::optional<bool> MayBeAPair(const Brick& b, const std::vector<std::string>& stock) {
+  if (b.size.empty() || OnItsSide(b)) return std::nullopt;
+  std::vector<BrickSize> stocked;
+  for (const BrickSize& s : BrickFamily())
+    if (stock.empty() || std::find(stock.begin(), stock.end(), s.name) != stock.end())
+      stocked.push_back(s);
+  const BrickSize& me = BrickSizeByName(b.size);
+  constexpr double kSame = 0.0012;  // m; two bricks touch with a fraction of a mm between
+  // Two of one size side by side: same length, half the width.
+  for (const BrickSize& s : stocked)
+    if (std::abs(s.length - me.length) < kSame && std::abs(2 * s.width - me.width) < kSame)
+      return true;
+  // Two end to end: same width, lengths that add up. Two equal halves need no push: the
+  // grasp takes one half (ChooseGrasp).
+  for (const BrickSize& s : stocked)
+    for (const BrickSize& t : stocked)
+      if (std::abs(s.width - me.width) < kSame && std::abs(t.width - me.width) < kSame &&
+          std::abs(s.length + t.length - me.length) < kSame &&
+          std::abs(s.length - t.length) >= kSame)
+        return false;
+  return std::nullopt;
+}
+
 Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::string>& stock) {
   double width = b.width, length = b.length;
   try {
@@ -134,6 +157,9 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
     for (const Eigen::Vector2d& g : inputs.given_up) blocked = blocked || (g - xy).norm() < 0.01;
     if (blocked) continue;
     candidates.push_back(ChooseGrasp(b, frame, cell.stock));
+    bool probed = false;
+    for (const Eigen::Vector2d& p : inputs.probed) probed = probed || (p - xy).norm() < 0.045;
+    if (!probed) candidates.back().probe = MayBeAPair(b, cell.stock);
     for (const Brick& o : seen.bricks)
       if (&o != &b && o.has_pose && o.colour == b.colour &&
           (o.centre_B - b.centre_B).head<2>().norm() < 0.5 * (o.length + b.length) + 0.006)
@@ -157,9 +183,13 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
   const bool any_clear = std::any_of(candidates.begin(), candidates.end(), [&](const Target& t) {
     return t.clear && ColourRank(t.brick.colour) == best_rank;
   });
+  const bool any_sure = std::any_of(candidates.begin(), candidates.end(), [&](const Target& t) {
+    return (t.clear || !any_clear) && !t.probe && ColourRank(t.brick.colour) == best_rank;
+  });
   for (int i = 0; i < static_cast<int>(candidates.size()); ++i) {
     const Target& t = candidates[i];
-    if (ColourRank(t.brick.colour) != best_rank || (any_clear && !t.clear)) continue;
+    if (ColourRank(t.brick.colour) != best_rank || (any_clear && !t.clear) || (any_sure && t.probe))
+      continue;
     if (choice.chosen < 0) {
       choice.chosen = i;
       continue;

@@ -1,0 +1,70 @@
+// The choice of the next brick (src/control/target_choice.cpp) on hand-made detections: which
+// bricks may be two touching ones, and that those wait until no other brick of their colour is
+// left.
+#include <gtest/gtest.h>
+
+#include "brickkit/brick_family.hpp"
+#include "brickkit/target_choice.hpp"
+
+namespace brickkit {
+namespace {
+
+Brick Flat(const std::string& colour, const std::string& size, double x, double y, double u) {
+  const BrickSize& s = BrickSizeByName(size);
+  Brick b;
+  b.colour = colour;
+  b.size = size;
+  b.u = u;
+  b.score = 0.9;
+  b.has_pose = true;
+  b.centre_B = Eigen::Vector3d(x, y, kBrickHeight + kStudHeight);
+  b.length = s.length;
+  b.width = s.width;
+  return b;
+}
+
+TEST(MayBeAPair, DependsOnWhatTheCellStocks) {
+  const Brick b2x4 = Flat("red", "2x4", 0.45, 0, 100);
+  const Brick b2x6 = Flat("red", "2x6", 0.45, 0, 100);
+  const Brick b2x3 = Flat("red", "2x3", 0.45, 0, 100);
+  // Two 1x4 side by side look like a 2x4: push one half along.
+  EXPECT_EQ(MayBeAPair(b2x4, {"1x4", "2x4"}), std::optional<bool>(true));
+  // Two 2x2 end to end are equal halves: the grasp takes one, no push.
+  EXPECT_EQ(MayBeAPair(b2x4, {"2x2", "2x4"}), std::nullopt);
+  // A 2x4 and a 2x2 end to end look like a 2x6: push one end across.
+  EXPECT_EQ(MayBeAPair(b2x6, {"2x2", "2x4", "2x6"}), std::optional<bool>(false));
+  EXPECT_EQ(MayBeAPair(b2x6, {"2x6"}), std::nullopt);
+  EXPECT_EQ(MayBeAPair(b2x3, {"1x2", "2x2", "2x3", "2x4"}), std::nullopt);
+}
+
+TEST(ChooseTarget, ABrickThatMayBeTwoWaitsUntilNoOtherOfItsColourIsLeft) {
+  CellConfig cell;
+  cell.stock = {"1x4", "2x4", "2x3"};
+  DetectionResult seen;
+  // Left-most in the image: the 2x4 (maybe two 1x4); then a 2x3 that can only be itself.
+  seen.bricks = {Flat("red", "2x4", 0.40, 0.10, 100), Flat("red", "2x3", 0.50, -0.10, 300)};
+  const Frame frame;  // no depth: nothing seen under the pads
+  ChoiceInputs in;
+  in.need = {{"red", 2}};
+  TargetChoice c = ChooseTarget(seen, frame, cell, in);
+  ASSERT_NE(c.target(), nullptr);
+  EXPECT_EQ(c.target()->brick.size, "2x3");
+  EXPECT_EQ(c.candidates[0].probe, std::optional<bool>(true));
+
+  // Alone, the 2x4 is chosen (and the controller probes it first).
+  seen.bricks.pop_back();
+  c = ChooseTarget(seen, frame, cell, in);
+  ASSERT_NE(c.target(), nullptr);
+  EXPECT_EQ(c.target()->brick.size, "2x4");
+
+  // Pushed already (it moved whole): one brick, the left-most rule again.
+  seen.bricks.push_back(Flat("red", "2x3", 0.50, -0.10, 300));
+  in.probed = {Eigen::Vector2d(0.41, 0.10)};
+  c = ChooseTarget(seen, frame, cell, in);
+  ASSERT_NE(c.target(), nullptr);
+  EXPECT_EQ(c.target()->brick.size, "2x4");
+  EXPECT_FALSE(c.target()->probe.has_value());
+}
+
+}  // namespace
+}  // namespace brickkit
