@@ -33,6 +33,7 @@ struct CellConfig {
   Eigen::Vector2d bin_centre{0.45, -0.36};                      // m, in B
   Eigen::Vector2d bin_inner_half{0.074, 0.074};                 // m
   double bin_floor_z = 0.006;                                   // m
+  double bin_top_z = 0.06;                                      // m, the walls' top edge
   // Where the arm rests between kits: out of the overhead camera's view, so that the table
   // and the bin are seen whole (the scene's robot.q; the Panda's usual home otherwise).
   std::vector<double> home_q;

@@ -71,6 +71,10 @@ class KitController {
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;
+  // Up to the usual release height if the TCP is low over the bin (after a release), so that a
+  // move to anywhere else cannot sweep the fingers through a wall. False if the arm stopped.
+  bool RaiseOutOfBin(bool cobot, Report* report);
+
   Order CountBin(const DetectionResult& detections) const;
   JointVector Home() const;
   ExecutionResult Move(const JointTrajectory& t, const ExecutionMonitor& monitor, Report* report);

@@ -25,6 +25,9 @@ namespace brickkit {
 
 // A brick and how to take it.
 inline constexpr double kPadReach = 0.009;  // m, the Franka Hand's pads reach below the TCP
+// TCP height above the bin floor at the release: the held brick's underside is ~12 mm below
+// the TCP and the pads 9 mm, so it is let go about 1.5 cm above the floor.
+inline constexpr double kReleaseAboveFloor = 0.028;
 
 // Whether the measured top face of `b` is that of the family member perception matched (each
 // side within 4 mm of its size's: two bricks end to end do not read as a longer one).
@@ -85,5 +88,16 @@ Eigen::Vector2d BinSlot(const CellConfig& cell, int k);
 
 // The pick motion's options for this cell (bin_B is set per pick from BinSlot).
 PickMotionOptions KitPickMotion(const CellConfig& cell, bool cobot);
+
+// Whether the TCP, and what hangs `below` it (m: the pads, a held brick), stays at least 1 cm
+// over the bin's walls wherever trajectory `t` is not well inside the bin.
+bool ClearsBinWalls(const Chain& chain, const CellConfig& cell, const JointTrajectory& t,
+                    double below);
+
+// The kit's pick plan for `target` (PlanPicks with KitPickMotion's heights) with the transfer
+// ending as low over the bin as its walls allow, so that the lowering into the slot is short;
+// motion->bin_release_z is set to the height used.
+PickPlan PlanKitPick(const Chain& chain, const CellConfig& cell, const JointVector& q,
+                     const PickTarget& target, PickMotionOptions* motion);
 
 }  // namespace brickkit

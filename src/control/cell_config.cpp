@@ -68,6 +68,7 @@ void ApplyLayout(const SceneSpec& scene, CellConfig* c) {
   c->bin_centre = scene.bin.centre;
   c->bin_inner_half = 0.5 * scene.bin.size.head<2>() - Eigen::Vector2d::Constant(scene.bin.wall);
   c->bin_floor_z = scene.bin.wall;
+  c->bin_top_z = scene.bin.size.z();
   c->home_q = scene.robot.q;
   c->stock.clear();
   auto add = [&](const std::string& size) {

@@ -30,9 +30,6 @@ double Since(Clock::time_point t0) {
 }
 
 constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maximum)
-// TCP height above the bin floor at the release: the held brick's underside is ~12 mm below
-// the TCP and the pads 9 mm, so it is let go about 1.5 cm above the floor.
-constexpr double kReleaseAboveFloor = 0.028;
 // Around a target, this far (m) must be in view before it is picked: the longest brick's half
 // length and a touching neighbour's width. Higher than kArmAbove (m) is the arm, not a brick.
 constexpr double kLookAround = 0.04, kArmAbove = 0.06;
@@ -112,6 +109,18 @@ bool KitController::HazardIn(const Frame& f) const {
 bool KitController::InBin(const Eigen::Vector2d& xy) const {
   const Eigen::Vector2d d = (xy - cell_.bin_centre).cwiseAbs();
   return d.x() < cell_.bin_inner_half.x() + 0.005 && d.y() < cell_.bin_inner_half.y() + 0.005;
+}
+
+bool KitController::RaiseOutOfBin(bool cobot, Report* report) {
+  const PickMotionOptions usual = KitPickMotion(cell_, cobot);
+  const JointVector q = backend_.arm->state().q;
+  const Eigen::Vector3d p = ForwardKinematics(chain_, q).translation();
+  const Eigen::Vector2d d = (p.head<2>() - cell_.bin_centre).cwiseAbs();
+  const Eigen::Vector2d outer = cell_.bin_inner_half + Eigen::Vector2d::Constant(0.05);
+  if (d.x() > outer.x() || d.y() > outer.y() || p.z() >= usual.bin_release_z - 0.001) return true;
+  JointTrajectory up;
+  return PlanVerticalMove(chain_, q, usual.bin_release_z - p.z(), usual.motion, &up) &&
+         Move(up, nullptr, report).ok();
 }
 
 bool KitController::TouchingStayed(const Target& t, const KitRunOptions& options) {
@@ -223,7 +232,7 @@ bool KitController::SetAside(const DetectionResult& seen, const Order& need, boo
       if ((top.centre_B - under.centre_B).head<2>().norm() > 0.5 * (top.length + under.length))
         continue;
       const auto spot = FreeSpot(top.centre_B.head<2>());
-      if (!spot) return false;
+      if (!spot || !RaiseOutOfBin(cobot, report)) return false;
       ++set_aside_;
       const Target t = ChooseGrasp(top, last_frame_, cell_.stock);
       const Eigen::Vector3d grasp(t.at.x(), t.at.y(), top.centre_B.z() + 0.001);
@@ -306,6 +315,8 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
       if (!inside(start) || !inside(end)) continue;
       const auto at_start = HighestUnderPads(last_frame_, start, b.yaw, 0.0);
       if (at_start && *at_start > 0.002) continue;  // something where the fingers come down
+      if (!RaiseOutOfBin(cobot, report))
+        throw BackendError("the arm stopped on its way up out of the bin");
       PickMotionOptions motion;
       motion.hover_z = cell_.clearance_z;
       motion.motion.cobot = cobot;
@@ -332,8 +343,9 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
       if (over_bin_q_) {
         MotionOptions mo;
         mo.cobot = cobot;
-        if (!Move(PlanJointMove(chain_, backend_.arm->state().q, *over_bin_q_, mo), nullptr, report)
-                 .ok())
+        const JointTrajectory back =
+            PlanJointMove(chain_, backend_.arm->state().q, *over_bin_q_, mo);
+        if (ClearsBinWalls(chain_, cell_, back, kPadReach) && !Move(back, nullptr, report).ok())
           throw BackendError("the arm stopped on its way back from a push");
       }
       // Where it was and, if it moved whole (stuck bricks), about where it is now: a blob
@@ -542,7 +554,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       const int extra = (counted.count(c) ? counted.at(c) : 0) - in_bin[c] - pending[c];
       if (extra > 0) {
         pending[c] += std::min(extra, n);
-        report.warnings.push_back("a dropped " + c + " brick fell into the bin: counted");
+        report.warnings.push_back("a " + c +
+                                  " brick that fell from the fingers is in the bin: counted");
         it = dropped_near_bin.erase(it);
       } else {
         ++it;
@@ -581,6 +594,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
 
   // To the rest posture, out of the camera's view; false if the arm stopped on the way.
   auto go_home = [&] {
+    if (!RaiseOutOfBin(options.cobot, &report)) return false;
     MotionOptions mo;
     mo.cobot = options.cobot;
     return Move(PlanJointMove(chain_, backend_.arm->state().q, Home(), mo), nullptr, &report).ok();
@@ -732,8 +746,14 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
     const Eigen::Vector3d grasp(target->at.x(), target->at.y(), b.centre_B.z() + 0.001);
     pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
+    // From low over the bin (after a release) the approach must rise clear of the walls.
+    PickPlan plan =
+        PlanKitPick(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw}, &motion);
+    if (plan.ok() && !ClearsBinWalls(chain_, cell_, plan.segments.front().trajectory, kPadReach)) {
+      if (!RaiseOutOfBin(options.cobot, &report)) break;
+      plan = PlanKitPick(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw}, &motion);
+    }
     const JointVector q_plan = backend_.arm->state().q;
-    const PickPlan plan = PlanPicks(chain_, q_plan, {{grasp, target->yaw}}, motion);
     if (options.observer != nullptr)
       options.observer->OnPlan(q_plan, {grasp, target->yaw}, placed, motion, plan);
     pick.phases_s["plan"] = Since(phase_start);
@@ -817,6 +837,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     // one brick of the order. It goes back where it came from and is left there.
     if (!dropped && !target->touching.empty() && !TouchingStayed(*target, options)) {
       const std::string where = "(" + std::to_string(xy.x()) + ", " + std::to_string(xy.y()) + ")";
+      if (!RaiseOutOfBin(options.cobot, &report)) break;
       const PickPlan back =
           PlanPicks(chain_, backend_.arm->state().q, {{grasp, target->yaw}}, motion);
       auto back_segment = [&](const char* phase) -> const JointTrajectory& {
@@ -830,6 +851,10 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       backend_.gripper->Move(target->opening, kOpenSpeed);
       if (!Move(back_segment("lift"), nullptr, &report).ok()) break;
       given_up.push_back(xy);
+      // The piece that came up with it hung from it over the bin and may have fallen in: one
+      // more of its colour in the bin is that piece, part of the kit (demo3 1408).
+      ++dropped_near_bin[b.colour];
+      verify_bin(false);  // the arm is over the table now: count before choosing again
       const bool tried_before = std::any_of(retried.begin(), retried.end(),
                                             [&](const auto& p) { return (p - xy).norm() < 0.01; });
       if (!tried_before) put_back.push_back(xy);
@@ -869,7 +894,9 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (low_release) {  // from wherever the lowering ended (it stops on a drop)
       const JointVector q = backend_.arm->state().q;
       JointTrajectory raise;
-      const double up = release_z - ForwardKinematics(chain_, q).translation().z();
+      // Up to where the empty fingers clear the walls (the transfer may have ended lower).
+      const double up = std::max(release_z, cell_.bin_top_z + 0.025) -
+                        ForwardKinematics(chain_, q).translation().z();
       if (up > 0.001 && (!PlanVerticalMove(chain_, q, up, motion.motion, &raise) ||
                          !Move(raise, nullptr, &report).ok()))
         break;
@@ -877,6 +904,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (dropped) {
       pick.outcome = "dropped";
       ++dropped_near_bin[b.colour];
+      verify_bin(false);  // the arm is over the table now: count before choosing again
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
       record(pick);

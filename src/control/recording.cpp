@@ -88,6 +88,8 @@ json CellToJson(const CellConfig& c) {
           {"bin_centre", Vec(c.bin_centre)},
           {"bin_inner_half", Vec(c.bin_inner_half)},
           {"bin_floor_z", c.bin_floor_z},
+          {"bin_top_z", c.bin_top_z},
+          {"stock", c.stock},
           {"home_q", c.home_q}};
 }
 
@@ -115,6 +117,16 @@ CellConfig CellFromJson(const json& j, const std::string& where) {
   c.bin_centre = src.Vector(j, "bin_centre", 2);
   c.bin_inner_half = src.Vector(j, "bin_inner_half", 2);
   c.bin_floor_z = src.Number(j, "bin_floor_z");
+  // Recordings made before these fields: the defaults (walls 6 cm, any size of the family).
+  if (j.contains("bin_top_z")) c.bin_top_z = src.Number(j, "bin_top_z");
+  if (j.contains("stock")) {
+    const json& stock = j["stock"];
+    if (!stock.is_array()) src.Fail("field 'stock' is not a list");
+    for (const json& v : stock) {
+      if (!v.is_string()) src.Fail("field 'stock' is not brick sizes");
+      c.stock.push_back(v.get<std::string>());
+    }
+  }
   const json& home = src.Field(j, "home_q");
   if (!home.is_array()) src.Fail("field 'home_q' is not a list");
   for (const json& v : home) {

@@ -169,6 +169,7 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
     cell.bin_centre = recorded_cell.bin_centre;
     cell.bin_inner_half = recorded_cell.bin_inner_half;
     cell.bin_floor_z = recorded_cell.bin_floor_z, cell.home_q = recorded_cell.home_q;
+    cell.bin_top_z = recorded_cell.bin_top_z, cell.stock = recorded_cell.stock;
   }
   if (!options.strategy.empty()) cell.strategy = options.strategy;
   // The perception the run used: the default configuration; in simulation (RunSimTrial) the
@@ -308,10 +309,9 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
         const int slot = static_cast<int>(w.Number(d, "slot"));
         const Eigen::Vector2d bin = BinSlot(cell, slot);
         motion.bin_B = Eigen::Vector3d(bin.x(), bin.y(), 0);
-        const Eigen::Vector3d grasp(t.brick.centre_B.x(), t.brick.centre_B.y(),
-                                    t.brick.centre_B.z() + 0.001);
+        const Eigen::Vector3d grasp(t.at.x(), t.at.y(), t.brick.centre_B.z() + 0.001);
         const JointVector q_start = w.Vector(d, "q_start", kChainDof);
-        const PickPlan plan = PlanPicks(chain, q_start, {{grasp, t.yaw}}, motion);
+        const PickPlan plan = PlanKitPick(chain, cell, q_start, {grasp, t.yaw}, &motion);
         const bool ok = w.Field(d, "ok").get<bool>();
         const json& segments = w.Field(d, "segments");
         if (!segments.is_array()) w.Fail("field 'segments' is not a list");

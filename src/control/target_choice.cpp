@@ -118,7 +118,7 @@ Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::st
     if (places.empty()) places.push_back(centre);  // across a possible pair: not tried
     for (const Eigen::Vector2d& at : places)
       for (double room : {kOpeningRoom, kTightOpeningRoom}) {
-        Target t{b, side, yaw, std::min(0.08, side + room), true, at, {}};
+        Target t{b, side, yaw, std::min(0.08, side + room), true, at, {}, std::nullopt};
         const auto highest = HighestUnderPads(frame, at, yaw, t.opening);
         t.clear = !highest || *highest < std::max(0.001, pad_bottom);
         if (t.clear) return t;
@@ -222,6 +222,42 @@ PickMotionOptions KitPickMotion(const CellConfig& cell, bool cobot) {
   motion.bin_release_z = std::max(0.12, cell.bin_floor_z + 0.10);
   motion.motion.cobot = cobot;
   return motion;
+}
+
+bool ClearsBinWalls(const Chain& chain, const CellConfig& cell, const JointTrajectory& t,
+                    double below) {
+  constexpr double kRoom = 0.01;   // m over the walls' top
+  constexpr double kReach = 0.03;  // m around the TCP: the fingers, a long brick's ends
+  for (size_t k = 0; k < t.positions.size(); k += (k + 4 < t.positions.size() ? 4 : 1)) {
+    const Eigen::Vector3d p = ForwardKinematics(chain, t.positions[k]).translation();
+    const Eigen::Vector2d d = (p.head<2>() - cell.bin_centre).cwiseAbs();
+    const bool well_inside =
+        d.x() < cell.bin_inner_half.x() - kReach && d.y() < cell.bin_inner_half.y() - kReach;
+    if (!well_inside && p.z() - below < cell.bin_top_z + kRoom) return false;
+  }
+  return true;
+}
+
+PickPlan PlanKitPick(const Chain& chain, const CellConfig& cell, const JointVector& q,
+                     const PickTarget& target, PickMotionOptions* motion) {
+  // The held brick hangs up to 2 cm below the TCP (one on its side, grasped across its height).
+  constexpr double kHeldBelow = 0.02;  // m
+  const double usual = KitPickMotion(cell, motion->motion.cobot).bin_release_z;
+  for (double above : {-0.01, 0.01, 0.03, 0.04, 0.05}) {
+    const double z = cell.bin_top_z + above;
+    if (z >= usual || z <= cell.bin_floor_z + kReleaseAboveFloor) continue;
+    PickMotionOptions low = *motion;
+    low.bin_release_z = z;
+    PickPlan plan = PlanPicks(chain, q, {target}, low);
+    if (!plan.ok()) continue;
+    for (const TrajectorySegment& s : plan.segments)
+      if (s.phase == "transfer" && ClearsBinWalls(chain, cell, s.trajectory, kHeldBelow)) {
+        *motion = low;
+        return plan;
+      }
+  }
+  motion->bin_release_z = usual;
+  return PlanPicks(chain, q, {target}, *motion);
 }
 
 }  // namespace brickkit
