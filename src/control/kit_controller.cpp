@@ -405,8 +405,9 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     std::string colour;
     Eigen::Vector2d xy = Eigen::Vector2d::Zero();
     double area = 0;
-    int whole = 0;   // whole bricks seen in it
-    int pieces = 0;  // other blobs in it that are not specks
+    int whole = 0;                    // whole bricks seen in it
+    int pieces = 0;                   // other blobs in it that are not specks
+    std::vector<double> whole_areas;  // m^2, of each whole brick
   };
   std::map<int, Group> groups;
   for (size_t i = 0; i < blobs.size(); ++i) {
@@ -414,9 +415,10 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     g.colour = blobs[i].colour;
     g.xy = blobs[i].xy;
     g.area += blobs[i].area;
-    if (blobs[i].whole)
+    if (blobs[i].whole) {
       ++g.whole;
-    else if (blobs[i].area >= 0.3e-4)
+      g.whole_areas.push_back(blobs[i].area);
+    } else if (blobs[i].area >= 0.3e-4)
       ++g.pieces;
   }
   // A group seen much larger than the brick released at its slot is more than one brick
@@ -440,10 +442,16 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     if (nearest && nearest->area > 0 && g.area > kSecondBrick * nearest->area &&
         g.area > kSecondBrickOverSide * nearest->side_area)
       n = std::max(2, static_cast<int>(std::lround(g.area / nearest->area)));
-    // A whole brick seen beside other pieces of its colour: a tilted brick shows in pieces,
-    // but not also whole, so each piece beside it is another brick (one that came up with it
-    // standing on its end, say).
-    if (g.whole > 0) n = std::max(n, g.whole + g.pieces);
+    // The brick let go there seen whole, beside other pieces of its colour: a tilted brick
+    // shows in pieces, but not also whole, so each piece beside it is another brick (one that
+    // came up with it standing on its end, say; regression 11134). Whole bricks smaller than
+    // the one let go are pieces of it that perception took for bricks (a 1x4 read as two 1x2
+    // end to end, regression 11010): the area rule above counts those.
+    const bool released_seen_whole =
+        !nearest || nearest->area <= 0 ||
+        std::any_of(g.whole_areas.begin(), g.whole_areas.end(),
+                    [&](double a) { return std::abs(a - nearest->area) <= 0.2 * nearest->area; });
+    if (g.whole > 0 && released_seen_whole) n = std::max(n, g.whole + g.pieces);
     found[g.colour] += n;
   }
   return found;

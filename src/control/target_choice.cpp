@@ -74,18 +74,26 @@ std::optional<bool> MayBeAPair(const Brick& b, const std::vector<std::string>& s
       stocked.push_back(s);
   const BrickSize& me = BrickSizeByName(b.size);
   constexpr double kSame = 0.0012;  // m; two bricks touch with a fraction of a mm between
-  // Two of one size side by side: same length, half the width.
-  for (const BrickSize& s : stocked)
-    if (std::abs(s.length - me.length) < kSame && std::abs(2 * s.width - me.width) < kSame)
-      return true;
-  // Two end to end: same width, lengths that add up. Two equal halves need no push: the
-  // grasp takes one half (ChooseGrasp).
+  auto same = [](double x, double y) { return std::abs(x - y) < kSame; };
+  // Two bricks, each turned either way, sharing one of my sides, their other sides adding up
+  // to my other side: a 2x3 is a 2x2 and a 1x2 side by side, a 2x6 a 2x4 and a 2x2 end to end.
+  bool along = false, across = false;
   for (const BrickSize& s : stocked)
     for (const BrickSize& t : stocked)
-      if (std::abs(s.width - me.width) < kSame && std::abs(t.width - me.width) < kSame &&
-          std::abs(s.length + t.length - me.length) < kSame &&
-          std::abs(s.length - t.length) >= kSame)
-        return false;
+      for (int i = 0; i < 2; ++i)
+        for (int j = 0; j < 2; ++j) {
+          const double s_shared = i ? s.width : s.length, s_rest = i ? s.length : s.width;
+          const double t_shared = j ? t.width : t.length, t_rest = j ? t.length : t.width;
+          if (!same(s_shared, t_shared)) continue;
+          // Sharing my length, side by side across my width: push one half along.
+          if (same(s_shared, me.length) && same(s_rest + t_rest, me.width)) along = true;
+          // Sharing my width, end to end along my length: push one end across. Two equal
+          // halves need no push: the grasp takes one half (ChooseGrasp).
+          if (same(s_shared, me.width) && same(s_rest + t_rest, me.length) && !same(s_rest, t_rest))
+            across = true;
+        }
+  if (along) return true;
+  if (across) return false;
   return std::nullopt;
 }
 

@@ -34,7 +34,9 @@ TEST(MayBeAPair, DependsOnWhatTheCellStocks) {
   // A 2x4 and a 2x2 end to end look like a 2x6: push one end across.
   EXPECT_EQ(MayBeAPair(b2x6, {"2x2", "2x4", "2x6"}), std::optional<bool>(false));
   EXPECT_EQ(MayBeAPair(b2x6, {"2x6"}), std::nullopt);
-  EXPECT_EQ(MayBeAPair(b2x3, {"1x2", "2x2", "2x3", "2x4"}), std::nullopt);
+  // A 2x2 and a 1x2 side by side look like a 2x3 (regression 11134 kitted both as one).
+  EXPECT_EQ(MayBeAPair(b2x3, {"1x2", "2x2", "2x3", "2x4"}), std::optional<bool>(false));
+  EXPECT_EQ(MayBeAPair(b2x3, {"1x4", "2x3", "2x4"}), std::nullopt);
 }
 
 TEST(ChooseTarget, ABrickThatMayBeTwoWaitsUntilNoOtherOfItsColourIsLeft) {
