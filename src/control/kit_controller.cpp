@@ -154,7 +154,8 @@ bool KitController::TouchingStayed(const Target& t, const KitRunOptions& options
 bool KitController::PushApart(const DetectionResult& seen, const Order& need, bool cobot,
                               Report* report) {
   for (const Brick& b : seen.bricks) {
-    if (!b.has_pose || !need.count(b.colour) || MeasuredAsOneBrick(b)) continue;
+    // A blob that is no one brick as measured, or a connected shape (not graspable).
+    if (!b.has_pose || !need.count(b.colour) || (b.graspable && MeasuredAsOneBrick(b))) continue;
     if (b.centre_B.z() > 0.03) continue;  // not a blob lying on the table
     if (TimesPushed(b.centre_B.head<2>()) >= 2) continue;
     // Side by side (wider than any one brick): push one half along the long axis. End to end:
@@ -305,14 +306,22 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
     // the block's edge just past the middle (the seam of a pair), so only one half is pushed.
     const Eigen::Vector2d off = side_by_side ? n * 0.0105 : a * (0.25 * b.length);
     const double extent = side_by_side ? b.length : b.width;
-    for (double sense : {1.0, -1.0}) {
+    // The fingers meet the blob's edge and carry it `stroke` on: past its middle, or, near the
+    // fence, 12 mm (enough to set one of a pair visibly apart from the other).
+    constexpr double kShortStroke = 0.012;  // m
+    for (const auto& [sense, stroke] :
+         {std::pair{1.0, 0.5 * extent + 0.01}, std::pair{-1.0, 0.5 * extent + 0.01},
+          std::pair{1.0, kShortStroke}, std::pair{-1.0, kShortStroke}}) {
       const Eigen::Vector2d start = c + off - sense * dir * (0.5 * extent + kLeadIn);
-      const Eigen::Vector2d end = c + off + sense * dir * 0.01;
+      const Eigen::Vector2d end = c + off + sense * dir * (stroke - 0.5 * extent);
       auto inside = [&](const Eigen::Vector2d& p) {
         return (p.array() >= cell_.fence_min.array()).all() &&
                (p.array() <= cell_.fence_max.array()).all() && !InBin(p);
       };
-      if (!inside(start) || !inside(end)) continue;
+      // The pushed brick ends up about this far along, and must stay a candidate: its centre
+      // inside the fence with a centimetre to spare (regression 11023 pushed one out).
+      const Eigen::Vector2d to = c + sense * dir * stroke;
+      if (!inside(start) || !inside(end) || !inside(to + sense * dir * 0.01)) continue;
       const auto at_start = HighestUnderPads(last_frame_, start, b.yaw, 0.0);
       if (at_start && *at_start > 0.002) continue;  // something where the fingers come down
       if (!RaiseOutOfBin(cobot, report))
@@ -352,7 +361,7 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
       // pushed twice is not pushed again wherever it went.
       push_count_.push_back(TimesPushed(c) + 1);
       pushed_.push_back(c);
-      pushed_to_.push_back(c + sense * dir * (0.5 * extent + 0.01));
+      pushed_to_.push_back(to);
       ++report->pushes;
       if (progress_ != nullptr) {
         std::ostringstream line;
@@ -728,14 +737,17 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     // Two bricks touching can look like one: two 1x4 side by side like a 2x4, a 2x4 and a 2x2
     // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
     // to be one), a pair comes apart.
-    if (const auto along = PairProbe(target->brick);
-        along &&
-        PushBlob(target->brick, *along, options.cobot,
-                 *along ? "may be two bricks side by side" : "may be two bricks end to end",
-                 &report)) {
-      home_needed = true;
-      counted_at_home = false;
-      continue;
+    if (const auto along = PairProbe(target->brick)) {
+      if (PushBlob(target->brick, *along, options.cobot,
+                   *along ? "may be two bricks side by side" : "may be two bricks end to end",
+                   &report)) {
+        home_needed = true;
+        counted_at_home = false;
+        continue;
+      }
+      // No free, reachable way to push it: taken as one brick, and said so.
+      report.warnings.push_back("the " + target->brick.colour + " " + target->brick.size +
+                                " may be two bricks and could not be pushed to tell: taken as one");
     }
     const Brick& b = target->brick;
     const Eigen::Vector2d xy = b.centre_B.head<2>();
