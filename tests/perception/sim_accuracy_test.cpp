@@ -77,7 +77,11 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     if (!visible) continue;
     ++t.truth;
     if (best < 0) {
-      t.misses.push_back(tag + " " + colour + " id " + std::to_string(b["id"].get<int>()));
+      char where[96];
+      std::snprintf(where, sizeof where, " %s at %.0f,%.0f (visible %.2f)",
+                    b.value("size_name", std::string("?")).c_str(), b["u"].get<double>(),
+                    b["v"].get<double>(), b.value("visible_fraction", 1.0));
+      t.misses.push_back(tag + " " + colour + " id " + std::to_string(b["id"].get<int>()) + where);
       continue;
     }
     used[best] = true;
@@ -109,8 +113,10 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     ++t.detections;
     if (!det_explained[i]) {
       ++t.false_positives;
-      t.misses.push_back(tag + " false " + d.colour + " at " + std::to_string(d.u) + "," +
-                         std::to_string(d.v));
+      char what[160];
+      std::snprintf(what, sizeof what, " at %.0f,%.0f (%s%s%s)", d.u, d.v, d.size.c_str(),
+                    d.note.empty() ? "" : ", ", d.note.c_str());
+      t.misses.push_back(tag + " false " + d.colour + what);
     }
   }
 }
@@ -142,15 +148,19 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
                               }),
                scenes.end());
   if (scenes.empty()) GTEST_SKIP() << "no evaluation scene files in this tree yet";
+  // BRICKKIT_EVAL_KEEP=DIR keeps the rendered frames (DIR/<scene>_<seed>.png, .json, .yaml).
+  const char* keep_env = std::getenv("BRICKKIT_EVAL_KEEP");
   const fs::path dir =
-      fs::temp_directory_path() / ("brickkit_sim_eval_" + std::to_string(::getpid()));
+      keep_env ? fs::path(keep_env)
+               : fs::temp_directory_path() / ("brickkit_sim_eval_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   Perception perception;
   Tally all;
   for (const std::string& scene : scenes) {
     Tally t;
     for (int seed : seeds) {
-      const std::string stem = (dir / ("f" + std::to_string(seed))).string();
+      const std::string stem =
+          (dir / (fs::path(scene).stem().string() + "_" + std::to_string(seed))).string();
       const std::string cmd = std::string(BRICKKIT_BINARY) + " render --scene " +
                               BRICKKIT_SOURCE_DIR + "/" + scene + " --seed " +
                               std::to_string(seed) + " --out " + stem + ".png --truth " + stem +
@@ -174,7 +184,9 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
         t.false_positives, recall, precision, t.connected_flagged,
         1000 * Percentile(t.centre_err_m, 0.95), 180 / M_PI * Percentile(t.yaw_err_rad, 0.95),
         t.yaw_err_rad.size());
-    for (size_t i = 0; i < std::min<size_t>(t.misses.size(), 12); ++i) {
+    // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
+    const size_t listed = std::getenv("BRICKKIT_EVAL_VERBOSE") ? t.misses.size() : 12;
+    for (size_t i = 0; i < std::min(t.misses.size(), listed); ++i) {
       std::printf("  %s\n", t.misses[i].c_str());
     }
     // Issue 3's targets: recall and precision >= 0.995, centre p95 <= 2 mm, yaw p95 <= 2 deg.
@@ -186,7 +198,7 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
     EXPECT_LE(Percentile(t.centre_err_m, 0.95), floor.centre_p95_m) << scene;
     EXPECT_LE(Percentile(t.yaw_err_rad, 0.95), floor.yaw_p95_deg * M_PI / 180) << scene;
   }
-  fs::remove_all(dir);
+  if (!keep_env) fs::remove_all(dir);
 }
 
 }  // namespace
