@@ -125,6 +125,7 @@ cv::RotatedRect SoftRect(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect
 }
 
 constexpr double kClusterGap = 0.0004;  // bricks of a cluster touch with this gap, m
+constexpr double kCleanFill = 0.85;     // a part this full of its rectangle is a clean rectangle
 
 struct RowPiece {
   std::string name;
@@ -419,6 +420,17 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         largest_area = std::max(largest_area, s.length * s.width);
       if (length * width < 0.5 * largest_area * 3) {
         return reject("size " + Mm(length) + " x " + Mm(width) + " mm matches no brick");
+      }
+      // A clean bar longer than any brick and wider than any brick's width is no row of
+      // bricks: a row longer than a brick lies end to end, one brick wide (tools, 100-160 mm
+      // by 16-26 mm and taller than a brick, measure 20-26 mm wide here).
+      double longest = 0, widest = 0;
+      for (const FamilyMember& s : cfg.family)
+        longest = std::max(longest, s.length), widest = std::max(widest, s.width);
+      if (fill >= kCleanFill && length > 1.3 * longest && width > 1.15 * widest &&
+          length > 3 * width) {
+        return reject("a bar of " + Mm(length) + " x " + Mm(width) +
+                      " mm: longer and wider than a row of bricks (a tool?)");
       }
       brick.graspable = false;
       brick.note = "larger than any brick: touching bricks not split";

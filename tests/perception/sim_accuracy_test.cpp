@@ -148,7 +148,8 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
                               }),
                scenes.end());
   if (scenes.empty()) GTEST_SKIP() << "no evaluation scene files in this tree yet";
-  // BRICKKIT_EVAL_KEEP=DIR keeps the rendered frames (DIR/<scene>_<seed>.png, .json, .yaml).
+  // BRICKKIT_EVAL_KEEP=DIR keeps the rendered frames (DIR/<scene>_<seed>.png, .json, .yaml)
+  // and reuses those already there.
   const char* keep_env = std::getenv("BRICKKIT_EVAL_KEEP");
   const fs::path dir =
       keep_env ? fs::path(keep_env)
@@ -165,8 +166,11 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
                               BRICKKIT_SOURCE_DIR + "/" + scene + " --seed " +
                               std::to_string(seed) + " --out " + stem + ".png --truth " + stem +
                               ".json --camera-out " + stem + ".yaml >/dev/null";
-      const int status = std::system(cmd.c_str());
-      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+      // A kept frame is reused (delete DIR after changing the renderer or a scene).
+      if (!keep_env || !fs::exists(stem + ".yaml")) {
+        const int status = std::system(cmd.c_str());
+        ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+      }
       const cv::Mat bgr = cv::imread(stem + ".png", cv::IMREAD_COLOR);
       const CameraModel camera = LoadCameraModel(stem + ".yaml");
       std::ifstream in(stem + ".json");
