@@ -105,11 +105,19 @@ void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, in
   }
 }
 
-// Whether two of the parts are elongated (aspect >= 1.5), of one size (sides within 15%) and
-// perpendicular within 12 deg: the bars of an L or T moulded or stuck together.
-bool HasPerpendicularParts(const std::vector<cv::Mat>& parts,
-                           std::vector<std::vector<cv::Point>>& contours) {
-  std::vector<double> angles, lengths, widths;
+// Whether the parts are the bars of an L or T moulded or stuck together: two elongated parts
+// (aspect >= 1.5) perpendicular within 12 deg, of one width (within 15%) and of lengths within
+// 30% (the stem of a T is measured short where it meets the bar); or an L cut at its inner
+// corner the other way: a bar (aspect >= 2.5) with a square of the bar's width beside its end.
+// Bricks of a cluster share their yaw; a square beside a bar's very end can be a 2x2 beside a
+// 2x6 too, which is then reported as one connected shape, not graspable.
+bool IsConnectedShape(const std::vector<cv::Mat>& parts,
+                      std::vector<std::vector<cv::Point>>& contours) {
+  struct Bar {
+    cv::Point2f centre, axis;  // axis: unit vector along the longer side
+    double length, width;
+  };
+  std::vector<Bar> bars;
   for (const cv::Mat& part : parts) {
     cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
     if (contours.empty()) continue;
@@ -118,19 +126,34 @@ bool HasPerpendicularParts(const std::vector<cv::Mat>& parts,
       if (cv::contourArea(contours[i]) > cv::contourArea(contours[largest])) largest = i;
     }
     const cv::RotatedRect r = cv::minAreaRect(contours[largest]);
-    const double l = std::max(r.size.width, r.size.height) + 1;
-    const double w = std::min(r.size.width, r.size.height) + 1;
-    if (l < 1.5 * w) continue;
-    angles.push_back(r.size.width >= r.size.height ? r.angle : r.angle + 90.0);
-    lengths.push_back(l), widths.push_back(w);
+    const double angle = (r.size.width >= r.size.height ? r.angle : r.angle + 90.0) * CV_PI / 180.0;
+    bars.push_back({r.center,
+                    {float(std::cos(angle)), float(std::sin(angle))},
+                    std::max(r.size.width, r.size.height) + 1.0,
+                    std::min(r.size.width, r.size.height) + 1.0});
   }
-  auto similar = [](double a, double b) { return std::abs(a - b) <= 0.15 * std::max(a, b); };
-  for (size_t i = 0; i < angles.size(); ++i) {
-    for (size_t j = i + 1; j < angles.size(); ++j) {
-      const double d = std::fmod(std::abs(angles[i] - angles[j]), 180.0);
-      if (std::abs(d - 90.0) < 12.0 && similar(lengths[i], lengths[j]) &&
-          similar(widths[i], widths[j])) {
+  auto within = [](double a, double b, double tol) {
+    return std::abs(a - b) <= tol * std::max(a, b);
+  };
+  for (size_t i = 0; i < bars.size(); ++i) {
+    for (size_t j = 0; j < bars.size(); ++j) {
+      if (i == j) continue;
+      const Bar &p = bars[i], &q = bars[j];
+      const double cos_pq = std::abs(p.axis.dot(q.axis));
+      if (i < j && p.length >= 1.5 * p.width && q.length >= 1.5 * q.width &&
+          cos_pq < std::sin(12.0 * CV_PI / 180.0) && within(p.width, q.width, 0.15) &&
+          within(p.length, q.length, 0.30)) {
         return true;
+      }
+      if (parts.size() == 2 && p.length >= 2.5 * p.width && q.length < 1.35 * q.width &&
+          within(q.length, p.width, 0.2)) {
+        const cv::Point2f d = q.centre - p.centre;
+        const double along = std::abs(d.dot(p.axis));
+        const double across = std::abs(d.x * p.axis.y - d.y * p.axis.x);
+        if (std::abs(along - 0.5 * (p.length - q.length)) < 0.3 * p.width &&
+            std::abs(across - 0.5 * (p.width + q.width)) < 0.35 * p.width) {
+          return true;
+        }
       }
     }
   }
@@ -254,7 +277,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
             perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split, keep_split);
         // Bricks of a cluster share their yaw; parts meeting at right angles are one
         // connected object (an L or T), reported whole and flagged not graspable.
-        if (parts.size() > 1 && HasPerpendicularParts(parts, ws.part_contours)) {
+        if (parts.size() > 1 && IsConnectedShape(parts, ws.part_contours)) {
           perception::AnalysePart(ctx, config_.colours[k].name, ws.blob, box,
                                   perception::PartKind::kConnected, ws.part_contours);
           continue;
