@@ -7,6 +7,7 @@
 
 #include "brickkit/errors.hpp"
 #include "perception/blob_split.hpp"
+#include "perception/cluster_fit.hpp"
 #include "perception/colour_lut.hpp"
 #include "perception/geometry.hpp"
 
@@ -160,6 +161,47 @@ bool IsConnectedShape(const std::vector<cv::Mat>& parts,
   return false;
 }
 
+// Whether AnalysePart found no graspable brick in a part because of its size or shape (it
+// added a rejection of that kind, or one brick flagged as touching bricks not split).
+bool NotABrick(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
+  if (r.bricks.size() == n_bricks + 1 && r.rejected.size() == n_rejected) {
+    const std::string& note = r.bricks.back().note;
+    return !r.bricks.back().graspable &&
+           (note.rfind("connected shape, not", 0) == 0 || note.rfind("larger than any", 0) == 0);
+  }
+  if (r.bricks.size() == n_bricks && r.rejected.size() == n_rejected + 1) {
+    const std::string& why = r.rejected.back().reason;
+    return why.rfind("size ", 0) == 0 || why.rfind("not rectangular", 0) == 0;
+  }
+  return false;
+}
+
+// Replaces what AnalysePart added for the part (from n_bricks, n_rejected on) by the bricks of
+// a fitted cluster, when every one of them is measured as a graspable brick of the family.
+void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colour,
+                    const cv::Mat& part, const cv::Rect& box, const perception::PixelScale& scale,
+                    const std::vector<FamilyMember>& family, size_t n_bricks, size_t n_rejected,
+                    std::vector<std::vector<cv::Point>>& contours) {
+  const std::vector<cv::Mat> fitted = perception::FitCluster(part, scale.px_per_m, family);
+  if (fitted.empty()) return;
+  DetectionResult& r = *ctx.result;
+  const std::vector<Brick> kept_bricks(r.bricks.begin() + n_bricks, r.bricks.end());
+  const std::vector<Rejection> kept_rejected(r.rejected.begin() + n_rejected, r.rejected.end());
+  r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
+  for (const cv::Mat& m : fitted)
+    perception::AnalysePart(ctx, colour, m, box, perception::PartKind::kSplit, contours);
+  bool all_bricks = r.rejected.size() == n_rejected;
+  for (size_t i = n_bricks; i < r.bricks.size(); ++i)
+    all_bricks = all_bricks && r.bricks[i].graspable && !r.bricks[i].size.empty();
+  if (all_bricks) {
+    for (size_t i = n_bricks; i < r.bricks.size(); ++i) r.bricks[i].note = "fitted cluster";
+    return;
+  }
+  r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
+  r.bricks.insert(r.bricks.end(), kept_bricks.begin(), kept_bricks.end());
+  r.rejected.insert(r.rejected.end(), kept_rejected.begin(), kept_rejected.end());
+}
+
 }  // namespace
 
 DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera,
@@ -283,10 +325,15 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
           continue;
         }
         for (const cv::Mat& part : parts) {
+          const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
           perception::AnalysePart(
               ctx, config_.colours[k].name, part, box,
               parts.size() > 1 ? perception::PartKind::kSplit : perception::PartKind::kWhole,
               ws.part_contours);
+          if (camera && NotABrick(result, n_bricks, n_rejected)) {
+            RefitAsCluster(ctx, config_.colours[k].name, part, box, scale, config_.family, n_bricks,
+                           n_rejected, ws.part_contours);
+          }
         }
       }
     }

@@ -1,0 +1,146 @@
+#include "perception/cluster_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace brickkit::perception {
+
+namespace {
+
+constexpr int kBeam = 8;          // states kept after each placement
+constexpr int kMaxBricks = 3;     // clusters of up to three bricks
+constexpr double kAccept = 0.12;  // largest unexplained share of the blob's area
+constexpr double kPerBrick = 0.03;  // cost of one more brick, share of the blob's area
+
+struct Placed {
+  cv::Rect r;  // in the rotated canvas
+};
+
+struct State {
+  std::vector<Placed> rects;
+  cv::Mat value;  // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
+  double cost = 0;  // pixels missed + wrongly covered + covered twice
+};
+
+// The placement of a w x h rectangle inside search that gains most (uncovered blob pixels it
+// covers less the other pixels it covers); the gain.
+int BestPlacement(const cv::Mat& value, const cv::Rect& search, int w, int h, cv::Rect* best) {
+  cv::Mat sum;
+  cv::integral(value, sum, CV_32S);
+  int best_gain = -1 << 30;
+  for (int y = search.y; y + h <= search.y + search.height; ++y) {
+    const int* top = sum.ptr<int>(y);
+    const int* bottom = sum.ptr<int>(y + h);
+    for (int x = search.x; x + w <= search.x + search.width; ++x) {
+      const int g = 2 * (bottom[x + w] - bottom[x] - top[x + w] + top[x]) - w * h;
+      if (g > best_gain) best_gain = g, *best = cv::Rect(x, y, w, h);
+    }
+  }
+  return best_gain;
+}
+
+}  // namespace
+
+std::vector<cv::Mat> FitCluster(const cv::Mat& part, double px_per_m,
+                                const std::vector<FamilyMember>& family) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty() || family.empty() || px_per_m <= 0) return {};
+  size_t largest = 0;
+  for (size_t i = 1; i < contours.size(); ++i) {
+    if (contours[i].size() > contours[largest].size()) largest = i;
+  }
+  const cv::RotatedRect rect = cv::minAreaRect(contours[largest]);
+  const double area = cv::countNonZero(part);
+  if (area < 20) return {};
+  // The canvas: the part turned so that its rectangle's sides run along the axes.
+  const int side = int(std::ceil(std::hypot(part.cols, part.rows))) + 4;
+  cv::Mat turn = cv::getRotationMatrix2D(rect.center, rect.angle, 1.0);
+  turn.at<double>(0, 2) += 0.5 * side - rect.center.x;
+  turn.at<double>(1, 2) += 0.5 * side - rect.center.y;
+  cv::Mat canvas;
+  cv::warpAffine(part, canvas, turn, {side, side}, cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+  const cv::Rect extent = cv::boundingRect(canvas);
+  const double canvas_area = cv::countNonZero(canvas);
+  if (extent.area() == 0) return {};
+  cv::Mat value;
+  cv::threshold(canvas, value, 0, 1, cv::THRESH_BINARY);
+
+  std::vector<Placed> best;
+  double best_cost = 1e18, best_single = 1e18;
+  for (int pad = 0; pad <= 2; ++pad) {
+    for (int along = 0; along < 2; ++along) {
+      // Brick sides in pixels: the top face plus the side faces seen (pad).
+      std::vector<cv::Size> sizes;
+      for (const FamilyMember& m : family) {
+        const int l = std::max(2, int(std::lround(m.length * px_per_m)) + pad);
+        const int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
+        sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
+      }
+      const cv::Rect search(extent.x - 1, extent.y - 1, extent.width + 2, extent.height + 2);
+      std::vector<State> states(1);
+      states[0].value = value;
+      states[0].cost = canvas_area;
+      for (int n = 1; n <= kMaxBricks; ++n) {
+        std::vector<State> next;
+        for (const State& s : states) {
+          for (const cv::Size& sz : sizes) {
+            if (sz.width > search.width || sz.height > search.height) continue;
+            cv::Rect r;
+            const int gain = BestPlacement(s.value, search, sz.width, sz.height, &r);
+            if (gain <= 0) continue;
+            State t;
+            t.rects = s.rects;
+            t.rects.push_back({r});
+            t.cost = s.cost - gain;
+            t.value = s.value.clone();
+            t.value(r).setTo(0);
+            next.push_back(std::move(t));
+          }
+        }
+        std::sort(next.begin(), next.end(),
+                  [](const State& a, const State& b) { return a.cost < b.cost; });
+        if (next.size() > size_t(kBeam)) next.resize(kBeam);
+        for (const State& s : next) {
+          const double c = s.cost + kPerBrick * canvas_area * n;
+          if (n == 1) best_single = std::min(best_single, c);
+          if (n >= 2 && c < best_cost) best_cost = c, best = s.rects;
+        }
+        states = std::move(next);
+        if (states.empty()) break;
+      }
+    }
+  }
+  if (best.size() < 2 || best_cost - kPerBrick * canvas_area * best.size() > kAccept * canvas_area ||
+      best_cost > best_single - 0.05 * canvas_area) {
+    return {};
+  }
+  // Each part pixel goes to the rectangle it lies in, or the nearest one (side faces, edges).
+  std::vector<cv::Mat> out(best.size());
+  for (cv::Mat& m : out) m = cv::Mat::zeros(part.size(), CV_8U);
+  const double* t = turn.ptr<double>(0);
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* in = part.ptr<uint8_t>(y);
+    for (int x = 0; x < part.cols; ++x) {
+      if (!in[x]) continue;
+      const double u = t[0] * x + t[1] * y + t[2], v = t[3] * x + t[4] * y + t[5];
+      size_t owner = 0;
+      double nearest = 1e18;
+      for (size_t i = 0; i < best.size(); ++i) {
+        const cv::Rect& r = best[i].r;
+        const double du = std::max({r.x - 0.5 - u, 0.0, u - (r.x + r.width - 0.5)});
+        const double dv = std::max({r.y - 0.5 - v, 0.0, v - (r.y + r.height - 0.5)});
+        const double d = du * du + dv * dv;
+        if (d < nearest) nearest = d, owner = i;
+      }
+      out[owner].at<uint8_t>(y, x) = 255;
+    }
+  }
+  for (const cv::Mat& m : out) {
+    if (cv::countNonZero(m) < 0.3 * area / best.size()) return {};
+  }
+  return out;
+}
+
+}  // namespace brickkit::perception

@@ -1,0 +1,20 @@
+// Touching bricks that no cut separates: a cluster's bricks share their yaw, so the blob is
+// explained as the union of two or three family rectangles, all axis-parallel in the blob's
+// rectangle frame, placed by a small beam search over the pixel grid.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "brickkit/perception.hpp"
+
+namespace brickkit::perception {
+
+// part: CV_8U 0/255 mask of one blob; px_per_m: image scale on the brick-top plane. Returns
+// one mask per fitted brick (part's size, each inside part), or nothing when no union of two
+// or three bricks explains the blob (pixels missed + pixels wrongly covered + overlaps) to
+// within 12% of its area and clearly better than one brick does.
+std::vector<cv::Mat> FitCluster(const cv::Mat& part, double px_per_m,
+                                const std::vector<FamilyMember>& family);
+
+}  // namespace brickkit::perception
