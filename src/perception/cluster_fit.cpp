@@ -8,9 +8,9 @@ namespace brickkit::perception {
 
 namespace {
 
-constexpr int kBeam = 8;          // states kept after each placement
-constexpr int kMaxBricks = 3;     // clusters of up to three bricks
-constexpr double kAccept = 0.12;  // largest unexplained share of the blob's area
+constexpr int kBeam = 8;            // states kept after each placement
+constexpr int kMaxBricks = 3;       // clusters of up to three bricks
+constexpr double kAccept = 0.12;    // largest unexplained share of the blob's area
 constexpr double kPerBrick = 0.03;  // cost of one more brick, share of the blob's area
 
 struct Placed {
@@ -19,7 +19,7 @@ struct Placed {
 
 struct State {
   std::vector<Placed> rects;
-  cv::Mat value;  // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
+  cv::Mat value;    // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
   double cost = 0;  // pixels missed + wrongly covered + covered twice
 };
 
@@ -112,7 +112,8 @@ std::vector<cv::Mat> FitCluster(const cv::Mat& part, double px_per_m,
       }
     }
   }
-  if (best.size() < 2 || best_cost - kPerBrick * canvas_area * best.size() > kAccept * canvas_area ||
+  if (best.size() < 2 ||
+      best_cost - kPerBrick * canvas_area * best.size() > kAccept * canvas_area ||
       best_cost > best_single - 0.05 * canvas_area) {
     return {};
   }
