@@ -42,8 +42,8 @@ int BestPlacement(const cv::Mat& value, const cv::Rect& search, int w, int h, cv
 
 }  // namespace
 
-std::vector<cv::Mat> FitCluster(const cv::Mat& part, double px_per_m,
-                                const std::vector<FamilyMember>& family) {
+std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
+                                    const std::vector<FamilyMember>& family) {
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   if (contours.empty() || family.empty() || px_per_m <= 0) return {};
@@ -54,72 +54,85 @@ std::vector<cv::Mat> FitCluster(const cv::Mat& part, double px_per_m,
   const cv::RotatedRect rect = cv::minAreaRect(contours[largest]);
   const double area = cv::countNonZero(part);
   if (area < 20) return {};
-  // The canvas: the part turned so that its rectangle's sides run along the axes.
-  const int side = int(std::ceil(std::hypot(part.cols, part.rows))) + 4;
-  cv::Mat turn = cv::getRotationMatrix2D(rect.center, rect.angle, 1.0);
-  turn.at<double>(0, 2) += 0.5 * side - rect.center.x;
-  turn.at<double>(1, 2) += 0.5 * side - rect.center.y;
-  cv::Mat canvas;
-  cv::warpAffine(part, canvas, turn, {side, side}, cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
-  const cv::Rect extent = cv::boundingRect(canvas);
-  const double canvas_area = cv::countNonZero(canvas);
-  if (extent.area() == 0) return {};
-  cv::Mat value;
-  cv::threshold(canvas, value, 0, 1, cv::THRESH_BINARY);
-
   std::vector<Placed> best;
-  double best_cost = 1e18, best_single = 1e18;
-  for (int pad = 0; pad <= 2; ++pad) {
-    for (int along = 0; along < 2; ++along) {
-      // Brick sides in pixels: the top face plus the side faces seen (pad).
-      std::vector<cv::Size> sizes;
-      for (const FamilyMember& m : family) {
-        const int l = std::max(2, int(std::lround(m.length * px_per_m)) + pad);
-        const int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
-        sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
-      }
-      const cv::Rect search(extent.x - 1, extent.y - 1, extent.width + 2, extent.height + 2);
-      std::vector<State> states(1);
-      states[0].value = value;
-      states[0].cost = canvas_area;
-      for (int n = 1; n <= kMaxBricks; ++n) {
-        std::vector<State> next;
-        for (const State& s : states) {
-          for (const cv::Size& sz : sizes) {
-            if (sz.width > search.width || sz.height > search.height) continue;
-            cv::Rect r;
-            const int gain = BestPlacement(s.value, search, sz.width, sz.height, &r);
-            if (gain <= 0) continue;
-            State t;
-            t.rects = s.rects;
-            t.rects.push_back({r});
-            t.cost = s.cost - gain;
-            t.value = s.value.clone();
-            t.value(r).setTo(0);
-            next.push_back(std::move(t));
+  cv::Mat best_turn;
+  double best_angle = 0;
+  double best_cost = 1e18, best_single = 1e18, best_area = area;
+  // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
+  // a little from it: a few angles around the rectangle's.
+  for (const double turn_deg : {0.0, -2.5, 2.5, -5.0, 5.0}) {
+    // The canvas: the part turned so that its rectangle's sides run along the axes.
+    const int side = int(std::ceil(std::hypot(part.cols, part.rows))) + 4;
+    cv::Mat turn = cv::getRotationMatrix2D(rect.center, rect.angle + turn_deg, 1.0);
+    turn.at<double>(0, 2) += 0.5 * side - rect.center.x;
+    turn.at<double>(1, 2) += 0.5 * side - rect.center.y;
+    cv::Mat canvas;
+    cv::warpAffine(part, canvas, turn, {side, side}, cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+    const cv::Rect extent = cv::boundingRect(canvas);
+    const double canvas_area = cv::countNonZero(canvas);
+    if (extent.area() == 0) continue;
+    cv::Mat value;
+    cv::threshold(canvas, value, 0, 1, cv::THRESH_BINARY);
+    for (int pad = 0; pad <= 2; ++pad) {
+      for (int along = 0; along < 2; ++along) {
+        // Brick sides in pixels: the top face plus the side faces seen (pad).
+        std::vector<cv::Size> sizes;
+        for (const FamilyMember& m : family) {
+          const int l = std::max(2, int(std::lround(m.length * px_per_m)) + pad);
+          const int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
+          sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
+        }
+        const cv::Rect search(extent.x - 1, extent.y - 1, extent.width + 2, extent.height + 2);
+        std::vector<State> states(1);
+        states[0].value = value;
+        states[0].cost = canvas_area;
+        for (int n = 1; n <= kMaxBricks; ++n) {
+          std::vector<State> next;
+          for (const State& st : states) {
+            for (const cv::Size& sz : sizes) {
+              if (sz.width > search.width || sz.height > search.height) continue;
+              cv::Rect r;
+              const int gain = BestPlacement(st.value, search, sz.width, sz.height, &r);
+              if (gain <= 0) continue;
+              State t;
+              t.rects = st.rects;
+              t.rects.push_back({r});
+              t.cost = st.cost - gain;
+              t.value = st.value.clone();
+              t.value(r).setTo(0);
+              next.push_back(std::move(t));
+            }
           }
+          std::sort(next.begin(), next.end(),
+                    [](const State& x, const State& y) { return x.cost < y.cost; });
+          if (next.size() > size_t(kBeam)) next.resize(kBeam);
+          for (const State& st : next) {
+            const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
+            if (n == 1) best_single = std::min(best_single, c);
+            if (n >= 2 && c < best_cost) {
+              best_cost = c, best = st.rects, best_turn = turn, best_area = canvas_area;
+              best_angle = rect.angle + turn_deg;
+            }
+          }
+          states = std::move(next);
+          if (states.empty()) break;
         }
-        std::sort(next.begin(), next.end(),
-                  [](const State& a, const State& b) { return a.cost < b.cost; });
-        if (next.size() > size_t(kBeam)) next.resize(kBeam);
-        for (const State& s : next) {
-          const double c = s.cost + kPerBrick * canvas_area * n;
-          if (n == 1) best_single = std::min(best_single, c);
-          if (n >= 2 && c < best_cost) best_cost = c, best = s.rects;
-        }
-        states = std::move(next);
-        if (states.empty()) break;
       }
     }
   }
-  if (best.size() < 2 ||
-      best_cost - kPerBrick * canvas_area * best.size() > kAccept * canvas_area ||
-      best_cost > best_single - 0.05 * canvas_area) {
+  if (best.size() < 2 || best_cost - kPerBrick * best.size() > kAccept ||
+      best_cost > best_single - 0.05) {
     return {};
   }
+  const cv::Mat turn = best_turn;
   // Each part pixel goes to the rectangle it lies in, or the nearest one (side faces, edges).
-  std::vector<cv::Mat> out(best.size());
-  for (cv::Mat& m : out) m = cv::Mat::zeros(part.size(), CV_8U);
+  std::vector<FittedBrick> out(best.size());
+  for (size_t i = 0; i < best.size(); ++i) {
+    out[i].mask = cv::Mat::zeros(part.size(), CV_8U);
+    const cv::Rect& r = best[i].r;
+    out[i].axis_deg = std::fmod(best_angle + (r.height > r.width ? 90.0 : 0.0) + 360.0, 180.0);
+    out[i].square = r.width == r.height;
+  }
   const double* t = turn.ptr<double>(0);
   for (int y = 0; y < part.rows; ++y) {
     const uint8_t* in = part.ptr<uint8_t>(y);
@@ -135,11 +148,11 @@ std::vector<cv::Mat> FitCluster(const cv::Mat& part, double px_per_m,
         const double d = du * du + dv * dv;
         if (d < nearest) nearest = d, owner = i;
       }
-      out[owner].at<uint8_t>(y, x) = 255;
+      out[owner].mask.at<uint8_t>(y, x) = 255;
     }
   }
-  for (const cv::Mat& m : out) {
-    if (cv::countNonZero(m) < 0.3 * area / best.size()) return {};
+  for (const FittedBrick& f : out) {
+    if (cv::countNonZero(f.mask) < 0.3 * area / best.size()) return {};
   }
   return out;
 }

@@ -10,11 +10,17 @@
 
 namespace brickkit::perception {
 
+struct FittedBrick {
+  cv::Mat mask;         // CV_8U 0/255, the part's size
+  double axis_deg = 0;  // the fitted rectangle's longer side in the image, [0, 180)
+  bool square = false;  // sides equal: no longer side
+};
+
 // part: CV_8U 0/255 mask of one blob; px_per_m: image scale on the brick-top plane. Returns
-// one mask per fitted brick (part's size, each inside part), or nothing when no union of two
+// one fitted brick (part's size, each inside part), or nothing when no union of two
 // or three bricks explains the blob (pixels missed + pixels wrongly covered + overlaps) to
 // within 12% of its area and clearly better than one brick does.
-std::vector<cv::Mat> FitCluster(const cv::Mat& part, double px_per_m,
-                                const std::vector<FamilyMember>& family);
+std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
+                                    const std::vector<FamilyMember>& family);
 
 }  // namespace brickkit::perception

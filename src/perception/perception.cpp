@@ -182,21 +182,36 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
                     const cv::Mat& part, const cv::Rect& box, const perception::PixelScale& scale,
                     const std::vector<FamilyMember>& family, size_t n_bricks, size_t n_rejected,
                     std::vector<std::vector<cv::Point>>& contours) {
-  const std::vector<cv::Mat> fitted = perception::FitCluster(part, scale.px_per_m, family);
+  const std::vector<perception::FittedBrick> fitted =
+      perception::FitCluster(part, scale.px_per_m, family);
   if (fitted.empty()) return;
   DetectionResult& r = *ctx.result;
   const std::vector<Brick> kept_bricks(r.bricks.begin() + n_bricks, r.bricks.end());
   const std::vector<Rejection> kept_rejected(r.rejected.begin() + n_rejected, r.rejected.end());
   r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
-  for (const cv::Mat& m : fitted)
-    perception::AnalysePart(ctx, colour, m, box, perception::PartKind::kSplit, contours);
-  bool all_bricks = r.rejected.size() == n_rejected;
-  for (size_t i = n_bricks; i < r.bricks.size(); ++i)
-    all_bricks = all_bricks && r.bricks[i].graspable && !r.bricks[i].size.empty();
-  if (all_bricks) {
-    for (size_t i = n_bricks; i < r.bricks.size(); ++i) r.bricks[i].note = "fitted cluster";
-    return;
+  bool all_bricks = true;
+  for (const perception::FittedBrick& f : fitted) {
+    const size_t before = r.bricks.size();
+    perception::AnalysePart(ctx, colour, f.mask, box, perception::PartKind::kSplit, contours);
+    all_bricks = all_bricks && r.bricks.size() == before + 1;
+    if (!all_bricks) break;
+    Brick& b = r.bricks.back();
+    all_bricks = b.graspable && !b.size.empty();
+    b.note = "fitted cluster";
+    // A part cut from a cluster is measured poorly on its own; the cluster's bricks share
+    // the fitted rectangle's axis.
+    if (f.square || !b.has_pose || !ctx.camera) continue;
+    const double a = f.axis_deg * M_PI / 180.0;
+    const double z = b.centre_B.z() > 0 ? 2 * b.centre_B.z() : 0.0096;
+    const auto p = ctx.camera->BackProjectToPlane(b.u, b.v, z);
+    const auto q =
+        ctx.camera->BackProjectToPlane(b.u + 10 * std::cos(a), b.v + 10 * std::sin(a), z);
+    if (!p || !q) continue;
+    double yaw = std::atan2(q->y() - p->y(), q->x() - p->x());
+    yaw = std::fmod(yaw + 2 * M_PI, M_PI);
+    b.yaw = yaw, b.angle_deg = f.axis_deg;
   }
+  if (all_bricks && r.rejected.size() == n_rejected) return;
   r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
   r.bricks.insert(r.bricks.end(), kept_bricks.begin(), kept_bricks.end());
   r.rejected.insert(r.rejected.end(), kept_rejected.begin(), kept_rejected.end());
