@@ -56,7 +56,6 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   if (area < 20) return {};
   std::vector<Placed> best;
   cv::Mat best_turn;
-  double best_angle = 0;
   double best_cost = 1e18, best_single = 1e18, best_area = area;
   // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
   // a little from it: a few angles around the rectangle's.
@@ -111,7 +110,6 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             if (n == 1) best_single = std::min(best_single, c);
             if (n >= 2 && c < best_cost) {
               best_cost = c, best = st.rects, best_turn = turn, best_area = canvas_area;
-              best_angle = rect.angle + turn_deg;
             }
           }
           states = std::move(next);
@@ -129,9 +127,6 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   std::vector<FittedBrick> out(best.size());
   for (size_t i = 0; i < best.size(); ++i) {
     out[i].mask = cv::Mat::zeros(part.size(), CV_8U);
-    const cv::Rect& r = best[i].r;
-    out[i].axis_deg = std::fmod(best_angle + (r.height > r.width ? 90.0 : 0.0) + 360.0, 180.0);
-    out[i].square = r.width == r.height;
   }
   const double* t = turn.ptr<double>(0);
   for (int y = 0; y < part.rows; ++y) {

@@ -11,9 +11,7 @@
 namespace brickkit::perception {
 
 struct FittedBrick {
-  cv::Mat mask;         // CV_8U 0/255, the part's size
-  double axis_deg = 0;  // the fitted rectangle's longer side in the image, [0, 180)
-  bool square = false;  // sides equal: no longer side
+  cv::Mat mask;  // CV_8U 0/255, the part's size
 };
 
 // part: CV_8U 0/255 mask of one blob; px_per_m: image scale on the brick-top plane. Returns

@@ -198,18 +198,6 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
     Brick& b = r.bricks.back();
     all_bricks = b.graspable && !b.size.empty();
     b.note = "fitted cluster";
-    // A part cut from a cluster is measured poorly on its own; the cluster's bricks share
-    // the fitted rectangle's axis.
-    if (f.square || !b.has_pose || !ctx.camera) continue;
-    const double a = f.axis_deg * M_PI / 180.0;
-    const double z = b.centre_B.z() > 0 ? 2 * b.centre_B.z() : 0.0096;
-    const auto p = ctx.camera->BackProjectToPlane(b.u, b.v, z);
-    const auto q =
-        ctx.camera->BackProjectToPlane(b.u + 10 * std::cos(a), b.v + 10 * std::sin(a), z);
-    if (!p || !q) continue;
-    double yaw = std::atan2(q->y() - p->y(), q->x() - p->x());
-    yaw = std::fmod(yaw + 2 * M_PI, M_PI);
-    b.yaw = yaw, b.angle_deg = f.axis_deg;
   }
   if (all_bricks && r.rejected.size() == n_rejected) return;
   r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
