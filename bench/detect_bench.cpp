@@ -26,7 +26,8 @@ CameraModel DownCamera() {
   return CameraModel::FromFovy(640, 480, 42, X_BC);
 }
 
-cv::Mat Frame(uint32_t seed) {
+// brick_px: a 2x4's long side in pixels; 21 is the overhead camera's scale (~0.66 px/mm).
+cv::Mat Frame(uint32_t seed, float brick_px = 21) {
   cv::Mat img(480, 640, CV_8UC3);
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0, 2.5);
@@ -38,13 +39,13 @@ cv::Mat Frame(uint32_t seed) {
       }
     }
   }
-  // Bricks at the camera's scale (~0.66 px/mm): 2x4 ~ 21 x 10 px.
+  // Bricks of brick_px x brick_px / 2.
   std::uniform_real_distribution<float> ux(60, 580), uy(60, 420), ua(0, 180);
   const char* colours[] = {"red", "blue", "red",    "blue", "red",    "blue",
                            "red", "blue", "orange", "cyan", "yellow", "magenta"};
   for (const char* name : colours) {
     cv::Point2f p[4];
-    cv::RotatedRect({ux(rng), uy(rng)}, {21, 10.5f}, ua(rng)).points(p);
+    cv::RotatedRect({ux(rng), uy(rng)}, {brick_px, 0.5f * brick_px}, ua(rng)).points(p);
     std::vector<cv::Point> poly;
     for (auto& q : p) poly.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
     cv::fillConvexPoly(img, poly, Bgr(name), cv::LINE_AA, 4);
@@ -52,8 +53,10 @@ cv::Mat Frame(uint32_t seed) {
   return img;
 }
 
+// Pixel mode keeps blobs of at least 0.15% of the image (460 px here): the bricks of a close
+// view (a photograph), 2x4 of 44 x 22 px, not the overhead camera's 21 x 10.
 void BM_DetectPixelMode(benchmark::State& state) {
-  const cv::Mat img = Frame(42);
+  const cv::Mat img = Frame(42, 44);
   brickkit::Perception perception;
   size_t n = 0;
   for (auto _ : state) {
@@ -62,6 +65,7 @@ void BM_DetectPixelMode(benchmark::State& state) {
     benchmark::DoNotOptimize(n);
   }
   state.counters["bricks"] = double(n);
+  if (n < 8) state.SkipWithError("fewer bricks found than the 8 red and blue drawn");
 }
 BENCHMARK(BM_DetectPixelMode)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
@@ -76,6 +80,7 @@ void BM_DetectWithCamera(benchmark::State& state) {
     benchmark::DoNotOptimize(n);
   }
   state.counters["bricks"] = double(n);
+  if (n < 8) state.SkipWithError("fewer bricks found than the 8 red and blue drawn");
 }
 BENCHMARK(BM_DetectWithCamera)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 

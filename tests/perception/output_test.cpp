@@ -38,7 +38,8 @@ TEST(LabelRects, InsideTheImageAndApartForNeighboursAndAtTheEdges) {
   }
   // Each label is as wide as its text: the rectangles are what is drawn.
   int baseline = 0;
-  const cv::Size text = cv::getTextSize("red 2x4 0.88", cv::FONT_HERSHEY_SIMPLEX, 0.4, 3, &baseline);
+  const cv::Size text =
+      cv::getTextSize("red 2x4 0.88", cv::FONT_HERSHEY_SIMPLEX, 0.4, 3, &baseline);
   EXPECT_GE(labels[0].width, text.width);
   // A lone brick in open table keeps its label next to it.
   DetectionResult one;
