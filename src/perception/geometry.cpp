@@ -124,6 +124,35 @@ cv::RotatedRect SoftRect(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect
                          float(angle * 180.0 / M_PI));
 }
 
+// The long axis of rect refined from the part's contour: a straight line fitted (least squares,
+// across on along) to each long side's points away from the corners, the two slopes averaged.
+// NaN when the rectangle is nearly square or a side has too few points.
+double EdgeAxisDeg(const std::vector<cv::Point>& contour, const cv::RotatedRect& r) {
+  const bool width_long = r.size.width >= r.size.height;
+  const double a = (r.angle + (width_long ? 0.0 : 90.0)) * M_PI / 180.0;
+  const double L = std::max(r.size.width, r.size.height), W = std::min(r.size.width, r.size.height);
+  if (L < 1.3 * W || L < 12) return std::nan("");
+  const double dx = std::cos(a), dy = std::sin(a);
+  double slope_sum = 0;
+  int sides = 0;
+  for (int side = -1; side <= 1; side += 2) {
+    double n = 0, st = 0, sn = 0, stt = 0, stn = 0;
+    for (const cv::Point& p : contour) {
+      const double x = p.x - r.center.x, y = p.y - r.center.y;
+      const double t = x * dx + y * dy, m = -x * dy + y * dx;
+      if (m * side < 0.25 * W || std::abs(t) > 0.5 * L - 0.35 * W) continue;
+      n += 1, st += t, sn += m, stt += t * t, stn += t * m;
+    }
+    const double var = stt - st * st / std::max(n, 1.0);
+    if (n < 6 || var <= 0) return std::nan("");
+    slope_sum += (stn - st * sn / n) / var;
+    ++sides;
+  }
+  const double correction = std::atan(slope_sum / sides);
+  if (std::abs(correction) > 6.0 * M_PI / 180.0) return std::nan("");
+  return (a + correction) * 180.0 / M_PI;
+}
+
 constexpr double kClusterGap = 0.0004;  // bricks of a cluster touch with this gap, m
 constexpr double kCleanFill = 0.85;     // a part this full of its rectangle is a clean rectangle
 
@@ -281,6 +310,15 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   const double fill = std::min(1.0, area / std::max(rect_area, 1.0));
   if (fill >= cfg.min_fill && kind != PartKind::kConnected) {
     rect = SoftRect(part, ctx.bgr, box, ctx.opponent, ctx.labels, rect);
+    // The moments' axis and the long edges' lines err independently (the edges by their
+    // pixel staircase, the moments by a side face or a corner): their mean measured best
+    // (yaw p95, dev seeds 100-139 and 5000-5009, both scenes; the edges alone measured worse).
+    const double axis = EdgeAxisDeg(contour, rect);
+    if (std::isfinite(axis)) {
+      const double own = rect.angle + (rect.size.width >= rect.size.height ? 0.0 : 90.0);
+      const double mean = own + 0.5 * std::remainder(axis - own, 180.0);
+      rect.angle = float(rect.size.width >= rect.size.height ? mean : mean - 90.0);
+    }
   }
   const double long_px = std::max(rect.size.width, rect.size.height);
   const double short_px = std::min(rect.size.width, rect.size.height);
