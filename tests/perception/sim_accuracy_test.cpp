@@ -128,11 +128,13 @@ struct Floor {
 };
 Floor FloorFor(const std::string& scene) {
   // Measured (seeds 5000-5009, scenes with the 20 x 22 cm bin, truth camera with the principal
-  // point at ((W-1)/2, (H-1)/2), coarse pass at half resolution): clutter recall 0.874
-  // precision 0.883 centre p95 6.8 mm yaw p95 3.15 deg; lighting recall 0.984 precision 0.941
-  // centre p95 1.11 mm yaw p95 3.52 deg.
-  if (scene == "scenes/demo3_clutter.yaml") return {0.86, 0.86, 0.0075, 3.5};
-  if (scene == "scenes/lighting.yaml") return {0.97, 0.92, 0.0014, 3.9};
+  // point at ((W-1)/2, (H-1)/2), coarse pass at half resolution, tools rejected, L/T shapes cut
+  // at the inner corner recognised, unsplit clusters fitted as 2-3 bricks): clutter recall
+  // 0.916 precision 0.946 centre p95 6.96 mm yaw p95 2.85 deg; lighting recall 0.984
+  // precision 0.941 centre p95 1.11 mm yaw p95 3.00 deg (yaw: moments' and edges' axes
+  // averaged).
+  if (scene == "scenes/demo3_clutter.yaml") return {0.90, 0.93, 0.0075, 3.2};
+  if (scene == "scenes/lighting.yaml") return {0.97, 0.92, 0.0014, 3.4};
   return {};
 }
 
