@@ -8,14 +8,32 @@ namespace brickkit::perception {
 
 namespace {
 
-constexpr int kBeam = 8;            // states kept after each placement
-constexpr int kMaxBricks = 3;       // clusters of up to three bricks
-constexpr double kAccept = 0.12;    // largest unexplained share of the blob's area
-constexpr double kPerBrick = 0.03;  // cost of one more brick, share of the blob's area
+constexpr int kBeam = 8;             // states kept after each placement
+constexpr int kMaxBricks = 3;        // clusters of up to three bricks
+constexpr double kAccept = 0.12;     // largest unexplained share of the blob's area
+constexpr double kAmbiguous = 0.02;  // another fit this close (share of the area): ambiguous
+constexpr double kPerBrick = 0.03;   // cost of one more brick, share of the blob's area
 
 struct Placed {
-  cv::Rect r;  // in the rotated canvas
+  cv::Rect r;          // in the rotated canvas
+  int member = 0;      // family index
+  cv::Point2f centre;  // in the part's frame
 };
+
+// Whether two fits are one decomposition: the same members at the same places (3 px).
+bool SameFit(const std::vector<Placed>& a, const std::vector<Placed>& b) {
+  if (a.size() != b.size()) return false;
+  std::vector<bool> used(b.size(), false);
+  for (const Placed& p : a) {
+    bool found = false;
+    for (size_t j = 0; j < b.size() && !found; ++j) {
+      if (!used[j] && b[j].member == p.member && cv::norm(b[j].centre - p.centre) < 3.0)
+        used[j] = found = true;
+    }
+    if (!found) return false;
+  }
+  return true;
+}
 
 struct State {
   std::vector<Placed> rects;
@@ -57,6 +75,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   std::vector<Placed> best;
   cv::Mat best_turn;
   double best_cost = 1e18, best_single = 1e18, best_area = area;
+  double other_cost = 1e18;  // the best fit of another decomposition
   // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
   // a little from it: a few angles around the rectangle's.
   for (const double turn_deg : {0.0, -2.5, 2.5, -5.0, 5.0}) {
@@ -72,6 +91,8 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     if (extent.area() == 0) continue;
     cv::Mat value;
     cv::threshold(canvas, value, 0, 1, cv::THRESH_BINARY);
+    cv::Mat back;
+    cv::invertAffineTransform(turn, back);
     for (int pad = 0; pad <= 2; ++pad) {
       for (int along = 0; along < 2; ++along) {
         // Brick sides in pixels: the top face plus the side faces seen (pad).
@@ -88,14 +109,19 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         for (int n = 1; n <= kMaxBricks; ++n) {
           std::vector<State> next;
           for (const State& st : states) {
-            for (const cv::Size& sz : sizes) {
+            for (size_t mi = 0; mi < sizes.size(); ++mi) {
+              const cv::Size& sz = sizes[mi];
               if (sz.width > search.width || sz.height > search.height) continue;
               cv::Rect r;
               const int gain = BestPlacement(st.value, search, sz.width, sz.height, &r);
               if (gain <= 0) continue;
               State t;
               t.rects = st.rects;
-              t.rects.push_back({r});
+              const double cu = r.x + 0.5 * (r.width - 1), cv_ = r.y + 0.5 * (r.height - 1);
+              const double* bk = back.ptr<double>(0);
+              t.rects.push_back({r, int(mi),
+                                 cv::Point2f(float(bk[0] * cu + bk[1] * cv_ + bk[2]),
+                                             float(bk[3] * cu + bk[4] * cv_ + bk[5]))});
               t.cost = st.cost - gain;
               t.value = st.value.clone();
               t.value(r).setTo(0);
@@ -108,8 +134,13 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
           for (const State& st : next) {
             const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
             if (n == 1) best_single = std::min(best_single, c);
-            if (n >= 2 && c < best_cost) {
+            if (n < 2) continue;
+            if (c < best_cost) {
+              if (!best.empty() && !SameFit(best, st.rects))
+                other_cost = std::min(other_cost, best_cost);
               best_cost = c, best = st.rects, best_turn = turn, best_area = canvas_area;
+            } else if (!SameFit(best, st.rects)) {
+              other_cost = std::min(other_cost, c);
             }
           }
           states = std::move(next);
@@ -118,8 +149,10 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
       }
     }
   }
+  // Ambiguous (another decomposition explains the blob about as well: bricks of other sizes or
+  // in another order): no fit; the blob stays one of touching bricks.
   if (best.size() < 2 || best_cost - kPerBrick * best.size() > kAccept ||
-      best_cost > best_single - 0.05) {
+      best_cost > best_single - 0.05 || other_cost < best_cost + kAmbiguous) {
     return {};
   }
   const cv::Mat turn = best_turn;
