@@ -74,7 +74,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   if (area < 20) return {};
   std::vector<Placed> best;
   cv::Mat best_turn;
-  double best_cost = 1e18, best_single = 1e18, best_area = area;
+  double best_cost = 1e18, best_single = 1e18;
   double other_cost = 1e18;  // the best fit of another decomposition
   // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
   // a little from it: a few angles around the rectangle's.
@@ -138,7 +138,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             if (c < best_cost) {
               if (!best.empty() && !SameFit(best, st.rects))
                 other_cost = std::min(other_cost, best_cost);
-              best_cost = c, best = st.rects, best_turn = turn, best_area = canvas_area;
+              best_cost = c, best = st.rects, best_turn = turn;
             } else if (!SameFit(best, st.rects)) {
               other_cost = std::min(other_cost, c);
             }
