@@ -43,9 +43,8 @@ struct State {
 
 // The placement of a w x h rectangle inside search that gains most (uncovered blob pixels it
 // covers less the other pixels it covers); the gain.
-int BestPlacement(const cv::Mat& value, const cv::Rect& search, int w, int h, cv::Rect* best) {
-  cv::Mat sum;
-  cv::integral(value, sum, CV_32S);
+// sum: the integral image (CV_32S) of the value.
+int BestPlacement(const cv::Mat& sum, const cv::Rect& search, int w, int h, cv::Rect* best) {
   int best_gain = -1 << 30;
   for (int y = search.y; y + h <= search.y + search.height; ++y) {
     const int* top = sum.ptr<int>(y);
@@ -108,12 +107,14 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         states[0].cost = canvas_area;
         for (int n = 1; n <= kMaxBricks; ++n) {
           std::vector<State> next;
+          cv::Mat sum;
           for (const State& st : states) {
+            cv::integral(st.value, sum, CV_32S);
             for (size_t mi = 0; mi < sizes.size(); ++mi) {
               const cv::Size& sz = sizes[mi];
               if (sz.width > search.width || sz.height > search.height) continue;
               cv::Rect r;
-              const int gain = BestPlacement(st.value, search, sz.width, sz.height, &r);
+              const int gain = BestPlacement(sum, search, sz.width, sz.height, &r);
               if (gain <= 0) continue;
               State t;
               t.rects = st.rects;

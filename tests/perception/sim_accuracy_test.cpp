@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +28,7 @@ struct Tally {
   int connected_flagged = 0;  // L/T shapes reported whole and flagged not graspable
   std::vector<double> centre_err_m, yaw_err_rad;
   std::vector<std::string> misses;
+  std::vector<double> detect_ms;  // wall time of each Detect call
 };
 
 double Percentile(std::vector<double> v, double p) {
@@ -177,7 +179,11 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
       const CameraModel camera = LoadCameraModel(stem + ".yaml");
       std::ifstream in(stem + ".json");
       const nlohmann::json truth = nlohmann::json::parse(in);
+      const auto start = std::chrono::steady_clock::now();
       const DetectionResult r = perception.Detect(bgr, &camera);
+      t.detect_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
       Score(truth, r, t, scene + ":" + std::to_string(seed));
     }
     const double recall = t.truth ? double(t.matched) / t.truth : 1.0;
@@ -192,6 +198,8 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
         t.yaw_err_rad.size());
     // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
     const size_t listed = std::getenv("BRICKKIT_EVAL_VERBOSE") ? t.misses.size() : 12;
+    std::printf("  detect median %.2f ms, p95 %.2f ms per frame\n", Percentile(t.detect_ms, 0.5),
+                Percentile(t.detect_ms, 0.95));
     for (size_t i = 0; i < std::min(t.misses.size(), listed); ++i) {
       std::printf("  %s\n", t.misses[i].c_str());
     }
