@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +28,7 @@ struct Tally {
   int connected_flagged = 0;  // L/T shapes reported whole and flagged not graspable
   std::vector<double> centre_err_m, yaw_err_rad;
   std::vector<std::string> misses;
+  std::vector<double> detect_ms;  // wall time of each Detect call
 };
 
 double Percentile(std::vector<double> v, double p) {
@@ -77,7 +79,11 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     if (!visible) continue;
     ++t.truth;
     if (best < 0) {
-      t.misses.push_back(tag + " " + colour + " id " + std::to_string(b["id"].get<int>()));
+      char where[96];
+      std::snprintf(where, sizeof where, " %s at %.0f,%.0f (visible %.2f)",
+                    b.value("size_name", std::string("?")).c_str(), b["u"].get<double>(),
+                    b["v"].get<double>(), b.value("visible_fraction", 1.0));
+      t.misses.push_back(tag + " " + colour + " id " + std::to_string(b["id"].get<int>()) + where);
       continue;
     }
     used[best] = true;
@@ -109,8 +115,10 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     ++t.detections;
     if (!det_explained[i]) {
       ++t.false_positives;
-      t.misses.push_back(tag + " false " + d.colour + " at " + std::to_string(d.u) + "," +
-                         std::to_string(d.v));
+      char what[160];
+      std::snprintf(what, sizeof what, " at %.0f,%.0f (%s%s%s)", d.u, d.v, d.size.c_str(),
+                    d.note.empty() ? "" : ", ", d.note.c_str());
+      t.misses.push_back(tag + " false " + d.colour + what);
     }
   }
 }
@@ -122,11 +130,13 @@ struct Floor {
 };
 Floor FloorFor(const std::string& scene) {
   // Measured (seeds 5000-5009, scenes with the 20 x 22 cm bin, truth camera with the principal
-  // point at ((W-1)/2, (H-1)/2), coarse pass at half resolution): clutter recall 0.874
-  // precision 0.883 centre p95 6.8 mm yaw p95 3.15 deg; lighting recall 0.984 precision 0.941
-  // centre p95 1.11 mm yaw p95 3.52 deg.
-  if (scene == "scenes/demo3_clutter.yaml") return {0.86, 0.86, 0.0075, 3.5};
-  if (scene == "scenes/lighting.yaml") return {0.97, 0.92, 0.0014, 3.9};
+  // point at ((W-1)/2, (H-1)/2), coarse pass at half resolution, tools rejected, L/T shapes cut
+  // at the inner corner recognised, unsplit clusters fitted as 2-3 bricks): clutter recall
+  // 0.916 precision 0.946 centre p95 6.96 mm yaw p95 2.85 deg; lighting recall 0.984
+  // precision 0.941 centre p95 1.11 mm yaw p95 3.00 deg (yaw: moments' and edges' axes
+  // averaged).
+  if (scene == "scenes/demo3_clutter.yaml") return {0.90, 0.93, 0.0075, 3.2};
+  if (scene == "scenes/lighting.yaml") return {0.97, 0.92, 0.0014, 3.4};
   return {};
 }
 
@@ -142,26 +152,38 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
                               }),
                scenes.end());
   if (scenes.empty()) GTEST_SKIP() << "no evaluation scene files in this tree yet";
+  // BRICKKIT_EVAL_KEEP=DIR keeps the rendered frames (DIR/<scene>_<seed>.png, .json, .yaml)
+  // and reuses those already there.
+  const char* keep_env = std::getenv("BRICKKIT_EVAL_KEEP");
   const fs::path dir =
-      fs::temp_directory_path() / ("brickkit_sim_eval_" + std::to_string(::getpid()));
+      keep_env ? fs::path(keep_env)
+               : fs::temp_directory_path() / ("brickkit_sim_eval_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   Perception perception;
   Tally all;
   for (const std::string& scene : scenes) {
     Tally t;
     for (int seed : seeds) {
-      const std::string stem = (dir / ("f" + std::to_string(seed))).string();
+      const std::string stem =
+          (dir / (fs::path(scene).stem().string() + "_" + std::to_string(seed))).string();
       const std::string cmd = std::string(BRICKKIT_BINARY) + " render --scene " +
                               BRICKKIT_SOURCE_DIR + "/" + scene + " --seed " +
                               std::to_string(seed) + " --out " + stem + ".png --truth " + stem +
                               ".json --camera-out " + stem + ".yaml >/dev/null";
-      const int status = std::system(cmd.c_str());
-      ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+      // A kept frame is reused (delete DIR after changing the renderer or a scene).
+      if (!keep_env || !fs::exists(stem + ".yaml")) {
+        const int status = std::system(cmd.c_str());
+        ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+      }
       const cv::Mat bgr = cv::imread(stem + ".png", cv::IMREAD_COLOR);
       const CameraModel camera = LoadCameraModel(stem + ".yaml");
       std::ifstream in(stem + ".json");
       const nlohmann::json truth = nlohmann::json::parse(in);
+      const auto start = std::chrono::steady_clock::now();
       const DetectionResult r = perception.Detect(bgr, &camera);
+      t.detect_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+              .count());
       Score(truth, r, t, scene + ":" + std::to_string(seed));
     }
     const double recall = t.truth ? double(t.matched) / t.truth : 1.0;
@@ -174,7 +196,11 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
         t.false_positives, recall, precision, t.connected_flagged,
         1000 * Percentile(t.centre_err_m, 0.95), 180 / M_PI * Percentile(t.yaw_err_rad, 0.95),
         t.yaw_err_rad.size());
-    for (size_t i = 0; i < std::min<size_t>(t.misses.size(), 12); ++i) {
+    // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
+    const size_t listed = std::getenv("BRICKKIT_EVAL_VERBOSE") ? t.misses.size() : 12;
+    std::printf("  detect median %.2f ms, p95 %.2f ms per frame\n", Percentile(t.detect_ms, 0.5),
+                Percentile(t.detect_ms, 0.95));
+    for (size_t i = 0; i < std::min(t.misses.size(), listed); ++i) {
       std::printf("  %s\n", t.misses[i].c_str());
     }
     // Issue 3's targets: recall and precision >= 0.995, centre p95 <= 2 mm, yaw p95 <= 2 deg.
@@ -186,7 +212,7 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
     EXPECT_LE(Percentile(t.centre_err_m, 0.95), floor.centre_p95_m) << scene;
     EXPECT_LE(Percentile(t.yaw_err_rad, 0.95), floor.yaw_p95_deg * M_PI / 180) << scene;
   }
-  fs::remove_all(dir);
+  if (!keep_env) fs::remove_all(dir);
 }
 
 }  // namespace

@@ -1,0 +1,189 @@
+#include "perception/cluster_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace brickkit::perception {
+
+namespace {
+
+constexpr int kBeam = 8;             // states kept after each placement
+constexpr int kMaxBricks = 3;        // clusters of up to three bricks
+constexpr double kAccept = 0.12;     // largest unexplained share of the blob's area
+constexpr double kAmbiguous = 0.02;  // another fit this close (share of the area): ambiguous
+constexpr double kPerBrick = 0.03;   // cost of one more brick, share of the blob's area
+
+struct Placed {
+  cv::Rect r;          // in the rotated canvas
+  int member = 0;      // family index
+  cv::Point2f centre;  // in the part's frame
+};
+
+// Whether two fits are one decomposition: the same members at the same places (3 px).
+bool SameFit(const std::vector<Placed>& a, const std::vector<Placed>& b) {
+  if (a.size() != b.size()) return false;
+  std::vector<bool> used(b.size(), false);
+  for (const Placed& p : a) {
+    bool found = false;
+    for (size_t j = 0; j < b.size() && !found; ++j) {
+      if (!used[j] && b[j].member == p.member && cv::norm(b[j].centre - p.centre) < 3.0)
+        used[j] = found = true;
+    }
+    if (!found) return false;
+  }
+  return true;
+}
+
+struct State {
+  std::vector<Placed> rects;
+  cv::Mat value;    // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
+  double cost = 0;  // pixels missed + wrongly covered + covered twice
+};
+
+// The placement of a w x h rectangle inside search that gains most (uncovered blob pixels it
+// covers less the other pixels it covers); the gain.
+// sum: the integral image (CV_32S) of the value.
+int BestPlacement(const cv::Mat& sum, const cv::Rect& search, int w, int h, cv::Rect* best) {
+  int best_gain = -1 << 30;
+  for (int y = search.y; y + h <= search.y + search.height; ++y) {
+    const int* top = sum.ptr<int>(y);
+    const int* bottom = sum.ptr<int>(y + h);
+    for (int x = search.x; x + w <= search.x + search.width; ++x) {
+      const int g = 2 * (bottom[x + w] - bottom[x] - top[x + w] + top[x]) - w * h;
+      if (g > best_gain) best_gain = g, *best = cv::Rect(x, y, w, h);
+    }
+  }
+  return best_gain;
+}
+
+}  // namespace
+
+std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
+                                    const std::vector<FamilyMember>& family) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty() || family.empty() || px_per_m <= 0) return {};
+  size_t largest = 0;
+  for (size_t i = 1; i < contours.size(); ++i) {
+    if (contours[i].size() > contours[largest].size()) largest = i;
+  }
+  const cv::RotatedRect rect = cv::minAreaRect(contours[largest]);
+  const double area = cv::countNonZero(part);
+  if (area < 20) return {};
+  std::vector<Placed> best;
+  cv::Mat best_turn;
+  double best_cost = 1e18, best_single = 1e18;
+  double other_cost = 1e18;  // the best fit of another decomposition
+  // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
+  // a little from it: a few angles around the rectangle's.
+  for (const double turn_deg : {0.0, -2.5, 2.5, -5.0, 5.0}) {
+    // The canvas: the part turned so that its rectangle's sides run along the axes.
+    const int side = int(std::ceil(std::hypot(part.cols, part.rows))) + 4;
+    cv::Mat turn = cv::getRotationMatrix2D(rect.center, rect.angle + turn_deg, 1.0);
+    turn.at<double>(0, 2) += 0.5 * side - rect.center.x;
+    turn.at<double>(1, 2) += 0.5 * side - rect.center.y;
+    cv::Mat canvas;
+    cv::warpAffine(part, canvas, turn, {side, side}, cv::INTER_NEAREST, cv::BORDER_CONSTANT, 0);
+    const cv::Rect extent = cv::boundingRect(canvas);
+    const double canvas_area = cv::countNonZero(canvas);
+    if (extent.area() == 0) continue;
+    cv::Mat value;
+    cv::threshold(canvas, value, 0, 1, cv::THRESH_BINARY);
+    cv::Mat back;
+    cv::invertAffineTransform(turn, back);
+    for (int pad = 0; pad <= 2; ++pad) {
+      for (int along = 0; along < 2; ++along) {
+        // Brick sides in pixels: the top face plus the side faces seen (pad).
+        std::vector<cv::Size> sizes;
+        for (const FamilyMember& m : family) {
+          const int l = std::max(2, int(std::lround(m.length * px_per_m)) + pad);
+          const int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
+          sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
+        }
+        const cv::Rect search(extent.x - 1, extent.y - 1, extent.width + 2, extent.height + 2);
+        std::vector<State> states(1);
+        states[0].value = value;
+        states[0].cost = canvas_area;
+        for (int n = 1; n <= kMaxBricks; ++n) {
+          std::vector<State> next;
+          cv::Mat sum;
+          for (const State& st : states) {
+            cv::integral(st.value, sum, CV_32S);
+            for (size_t mi = 0; mi < sizes.size(); ++mi) {
+              const cv::Size& sz = sizes[mi];
+              if (sz.width > search.width || sz.height > search.height) continue;
+              cv::Rect r;
+              const int gain = BestPlacement(sum, search, sz.width, sz.height, &r);
+              if (gain <= 0) continue;
+              State t;
+              t.rects = st.rects;
+              const double cu = r.x + 0.5 * (r.width - 1), cv_ = r.y + 0.5 * (r.height - 1);
+              const double* bk = back.ptr<double>(0);
+              t.rects.push_back({r, int(mi),
+                                 cv::Point2f(float(bk[0] * cu + bk[1] * cv_ + bk[2]),
+                                             float(bk[3] * cu + bk[4] * cv_ + bk[5]))});
+              t.cost = st.cost - gain;
+              t.value = st.value.clone();
+              t.value(r).setTo(0);
+              next.push_back(std::move(t));
+            }
+          }
+          std::sort(next.begin(), next.end(),
+                    [](const State& x, const State& y) { return x.cost < y.cost; });
+          if (next.size() > size_t(kBeam)) next.resize(kBeam);
+          for (const State& st : next) {
+            const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
+            if (n == 1) best_single = std::min(best_single, c);
+            if (n < 2) continue;
+            if (c < best_cost) {
+              if (!best.empty() && !SameFit(best, st.rects))
+                other_cost = std::min(other_cost, best_cost);
+              best_cost = c, best = st.rects, best_turn = turn;
+            } else if (!SameFit(best, st.rects)) {
+              other_cost = std::min(other_cost, c);
+            }
+          }
+          states = std::move(next);
+          if (states.empty()) break;
+        }
+      }
+    }
+  }
+  // Ambiguous (another decomposition explains the blob about as well: bricks of other sizes or
+  // in another order): no fit; the blob stays one of touching bricks.
+  if (best.size() < 2 || best_cost - kPerBrick * best.size() > kAccept ||
+      best_cost > best_single - 0.05 || other_cost < best_cost + kAmbiguous) {
+    return {};
+  }
+  const cv::Mat turn = best_turn;
+  // Each part pixel goes to the rectangle it lies in, or the nearest one (side faces, edges).
+  std::vector<FittedBrick> out(best.size());
+  for (size_t i = 0; i < best.size(); ++i) {
+    out[i].mask = cv::Mat::zeros(part.size(), CV_8U);
+  }
+  const double* t = turn.ptr<double>(0);
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* in = part.ptr<uint8_t>(y);
+    for (int x = 0; x < part.cols; ++x) {
+      if (!in[x]) continue;
+      const double u = t[0] * x + t[1] * y + t[2], v = t[3] * x + t[4] * y + t[5];
+      size_t owner = 0;
+      double nearest = 1e18;
+      for (size_t i = 0; i < best.size(); ++i) {
+        const cv::Rect& r = best[i].r;
+        const double du = std::max({r.x - 0.5 - u, 0.0, u - (r.x + r.width - 0.5)});
+        const double dv = std::max({r.y - 0.5 - v, 0.0, v - (r.y + r.height - 0.5)});
+        const double d = du * du + dv * dv;
+        if (d < nearest) nearest = d, owner = i;
+      }
+      out[owner].mask.at<uint8_t>(y, x) = 255;
+    }
+  }
+  for (const FittedBrick& f : out) {
+    if (cv::countNonZero(f.mask) < 0.3 * area / best.size()) return {};
+  }
+  return out;
+}
+
+}  // namespace brickkit::perception
