@@ -85,12 +85,15 @@ class KitController {
   Perception perception_;
   std::function<void(double)> wait_;
   // Where each brick of this run was let go in the bin, and the areas (m^2) of its top face
-  // and of its long side face with the studs (what it shows lying on its side).
+  // and of its long side face with the studs (what it shows lying on its side), as seen.
   struct Released {
     Eigen::Vector2d slot;
     std::string colour;
     double area = 0;
     double side_area = 0;
+    // The same for the largest stocked brick that has the side the fingers measured.
+    double largest_area = 0;
+    double largest_side_area = 0;
   };
   std::vector<Released> released_;
   int set_aside_ = 0;                       // bricks taken off others this run

@@ -448,9 +448,15 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     // A narrow brick (1x4, 1x2) can land on its side, showing more than its top (and, near the
     // bin's walls, some of a side face in perspective): that is one brick, not two.
     constexpr double kSecondBrickOverSide = 1.25;
-    if (nearest && nearest->area > 0 && g.area > kSecondBrick * nearest->area &&
-        g.area > kSecondBrickOverSide * nearest->side_area)
-      n = std::max(2, static_cast<int>(std::lround(g.area / nearest->area)));
+    // One blob alone is weighed against the largest brick that may have gone in (the fingers
+    // measured only one of its sides); pieces against the brick as it was seen.
+    const bool alone = g.whole + g.pieces <= 1;
+    const double area = nearest ? (alone ? nearest->largest_area : nearest->area) : 0;
+    const double side_area =
+        nearest ? (alone ? nearest->largest_side_area : nearest->side_area) : 0;
+    if (nearest && area > 0 && g.area > kSecondBrick * area &&
+        g.area > kSecondBrickOverSide * side_area)
+      n = std::max(2, static_cast<int>(std::lround(g.area / area)));
     // The brick let go there seen whole, beside other pieces of its colour: a tilted brick
     // shows in pieces, but not also whole, so each piece beside it is another brick (one that
     // came up with it standing on its end, say; regression 11134). Whole bricks smaller than
@@ -950,6 +956,21 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       }
       let_go.area = size->length * size->width;
       let_go.side_area = size->length * (size->height + kStudHeight);
+      // The fingers measured one side (target->width); the other came from an image that
+      // may have seen only part of the brick (the arm over it: demo2 1409 took a 2x2 for a
+      // 1x2). Any stocked brick with that side may be the one that went in.
+      let_go.largest_area = let_go.area, let_go.largest_side_area = let_go.side_area;
+      for (const BrickSize& s : BrickFamily()) {
+        const bool stocked =
+            cell_.stock.empty() ||
+            std::find(cell_.stock.begin(), cell_.stock.end(), s.name) != cell_.stock.end();
+        if (!stocked || (std::abs(s.width - target->width) > 0.0012 &&
+                         std::abs(s.length - target->width) > 0.0012))
+          continue;
+        let_go.largest_area = std::max(let_go.largest_area, s.length * s.width);
+        let_go.largest_side_area =
+            std::max(let_go.largest_side_area, s.length * (s.height + kStudHeight));
+      }
     }
     released_.push_back(let_go);
     ++placed;
