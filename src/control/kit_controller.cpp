@@ -533,6 +533,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   Order in_bin;                           // verified by an image of the bin
   Order pending;                          // released since the last verification
   Order dropped_near_bin;                 // dropped on the way, maybe into the bin
+  Order released;                         // let go over the bin, or seen to fall into it
   std::vector<Eigen::Vector2d> given_up;  // places where a brick could not be picked
   // Bricks put back because a touching piece came up with them, and those tried once more.
   std::vector<Eigen::Vector2d> put_back, retried;
@@ -577,6 +578,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       const int extra = (counted.count(c) ? counted.at(c) : 0) - in_bin[c] - pending[c];
       if (extra > 0) {
         pending[c] += std::min(extra, n);
+        released[c] += std::min(extra, n);
         report.warnings.push_back("a " + c +
                                   " brick that fell from the fingers is in the bin: counted");
         it = dropped_near_bin.erase(it);
@@ -930,6 +932,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (dropped) {
       pick.outcome = "dropped";
       ++dropped_near_bin[b.colour];
+      verify_bin(false);  // into the bin? Counted before choosing again (regression 12171)
       verify_bin(false);  // the arm is over the table now: count before choosing again
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
@@ -975,6 +978,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     released_.push_back(let_go);
     ++placed;
     ++pending[b.colour];
+    ++released[b.colour];
     pick.outcome = "placed";
     idle_since = now();
     pick.cycle_s = now() - pick_start;
@@ -990,6 +994,15 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   report.fulfilled = report.shortfall.empty();
   for (const auto& [c, n] : in_bin)
     if (n > (order.count(c) ? order.at(c) : 0)) report.fulfilled = false;
+  // More let go than the bin shows: one may lie there unseen (under another, against a wall),
+  // and then the bin holds more than ordered. The kit is not verified (regression 12171).
+  for (const auto& [c, n] : released) {
+    const int shown = in_bin.count(c) ? in_bin.at(c) : 0;
+    if (n <= shown || !report.fulfilled) continue;
+    report.fulfilled = false;
+    report.stop_reason = "the kit is not verified: " + std::to_string(n) + " " + c +
+                         " let go into the bin, it shows " + std::to_string(shown);
+  }
   if (report.fulfilled && report.stop_reason.empty()) report.stop_reason = "order fulfilled";
   if (!report.fulfilled && report.stop_reason.empty()) report.stop_reason = "stopped";
   report.sim_time_s = now() - t0;
