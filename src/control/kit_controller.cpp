@@ -932,7 +932,6 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (dropped) {
       pick.outcome = "dropped";
       ++dropped_near_bin[b.colour];
-      verify_bin(false);  // into the bin? Counted before choosing again (regression 12171)
       verify_bin(false);  // the arm is over the table now: count before choosing again
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
