@@ -995,12 +995,16 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (n > (order.count(c) ? order.at(c) : 0)) report.fulfilled = false;
   // More let go than the bin shows: one may lie there unseen (under another, against a wall),
   // and then the bin holds more than ordered. The kit is not verified (regression 12171).
+  // What was let go is reported delivered then: the bin is not shown to hold fewer.
   for (const auto& [c, n] : released) {
     const int shown = in_bin.count(c) ? in_bin.at(c) : 0;
-    if (n <= shown || !report.fulfilled) continue;
+    if (n <= shown) continue;
+    report.delivered[c] = n;
+    report.errors.push_back("the kit is not verified: " + std::to_string(n) + " " + c +
+                            " let go into the bin, it shows " + std::to_string(shown));
+    if (!report.fulfilled) continue;
     report.fulfilled = false;
-    report.stop_reason = "the kit is not verified: " + std::to_string(n) + " " + c +
-                         " let go into the bin, it shows " + std::to_string(shown);
+    report.stop_reason = report.errors.back();
   }
   if (report.fulfilled && report.stop_reason.empty()) report.stop_reason = "order fulfilled";
   if (!report.fulfilled && report.stop_reason.empty()) report.stop_reason = "stopped";
