@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "brickkit/brick_family.hpp"
 #include "brickkit/cell_config.hpp"
 #include "brickkit/frame.hpp"
 #include "brickkit/order.hpp"
@@ -34,6 +35,11 @@ inline constexpr double kReleaseAboveFloor = 0.028;
 bool MeasuredAsOneBrick(const Brick& b);
 // Whether perception saw `b` lying on its side (the face seen is its length by its height).
 bool OnItsSide(const Brick& b);
+// The family members the cell holds (`stock` names them; empty: the whole family).
+std::vector<BrickSize> StockedSizes(const std::vector<std::string>& stock);
+// Whether (x, y) in B lies inside the cell's placement fence.
+bool InFence(const CellConfig& cell, const Eigen::Vector2d& xy);
+
 // Whether two touching bricks of `stock` (empty: the family) could look like `b`, so that only a
 // push tells them apart: two of one size side by side (true: push one half along the long axis)
 // or two sizes end to end (false: push one end across). nullopt: only one brick looks like

@@ -93,9 +93,7 @@ bool KitController::HazardIn(const Frame& f) const {
       const Eigen::Vector3d p_C((u - c.cx) / c.fx * d, (v - c.cy) / c.fy * d, d);
       const Eigen::Vector3d p = c.X_BC * p_C;
       if (p.z() < cell_.hazard_height || p.z() > 1.0) continue;
-      if ((p.head<2>().array() < cell_.fence_min.array()).any() ||
-          (p.head<2>().array() > cell_.fence_max.array()).any())
-        continue;
+      if (!InFence(cell_, p.head<2>())) continue;
       bool own_arm = false;
       for (size_t i = 0; i + 1 < arm.size() && !own_arm; ++i)
         own_arm = DistanceToSegment(p, arm[i], arm[i + 1]) < 0.13;
@@ -167,19 +165,15 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
   // clump, one partly over another): too large for one brick, it is shoved along x through one
   // half of it. A piece smaller than that is one brick seen oddly (on its end, tilted).
   double smallest = std::numeric_limits<double>::infinity();
-  for (const BrickSize& s : BrickFamily())
-    if (cell_.stock.empty() ||
-        std::find(cell_.stock.begin(), cell_.stock.end(), s.name) != cell_.stock.end())
-      smallest = std::min(smallest, s.length * s.width);
+  for (const BrickSize& s : StockedSizes(cell_.stock))
+    smallest = std::min(smallest, s.length * s.width);
   const CameraModel& cam = last_frame_.camera;
   for (const Rejection& r : seen.rejected) {
     if (!need.count(r.colour)) continue;
     const auto p = cam.BackProjectToPlane(r.u, r.v, kBrickHeight + kStudHeight);
     if (!p) continue;
     const Eigen::Vector2d xy = p->head<2>();
-    if ((xy.array() < cell_.fence_min.array()).any() ||
-        (xy.array() > cell_.fence_max.array()).any() || InBin(xy))
-      continue;
+    if (!InFence(cell_, xy) || InBin(xy)) continue;
     const double d = (cam.X_BC.inverse() * *p).z();
     const double area = r.area_px * (d / cam.fx) * (d / cam.fy);
     if (area < 1.5 * smallest) continue;
@@ -314,10 +308,7 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
           std::pair{1.0, kShortStroke}, std::pair{-1.0, kShortStroke}}) {
       const Eigen::Vector2d start = c + off - sense * dir * (0.5 * extent + kLeadIn);
       const Eigen::Vector2d end = c + off + sense * dir * (stroke - 0.5 * extent);
-      auto inside = [&](const Eigen::Vector2d& p) {
-        return (p.array() >= cell_.fence_min.array()).all() &&
-               (p.array() <= cell_.fence_max.array()).all() && !InBin(p);
-      };
+      auto inside = [&](const Eigen::Vector2d& p) { return InFence(cell_, p) && !InBin(p); };
       // The pushed brick ends up about this far along, and must stay a candidate: its centre
       // inside the fence with a centimetre to spare (regression 11023 pushed one out).
       const Eigen::Vector2d to = c + sense * dir * stroke;
@@ -962,12 +953,9 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       // may have seen only part of the brick (the arm over it: demo2 1409 took a 2x2 for a
       // 1x2). Any stocked brick with that side may be the one that went in.
       let_go.largest_area = let_go.area, let_go.largest_side_area = let_go.side_area;
-      for (const BrickSize& s : BrickFamily()) {
-        const bool stocked =
-            cell_.stock.empty() ||
-            std::find(cell_.stock.begin(), cell_.stock.end(), s.name) != cell_.stock.end();
-        if (!stocked || (std::abs(s.width - target->width) > 0.0012 &&
-                         std::abs(s.length - target->width) > 0.0012))
+      for (const BrickSize& s : StockedSizes(cell_.stock)) {
+        if (std::abs(s.width - target->width) > 0.0012 &&
+            std::abs(s.length - target->width) > 0.0012)
           continue;
         let_go.largest_area = std::max(let_go.largest_area, s.length * s.width);
         let_go.largest_side_area =

@@ -52,26 +52,32 @@ bool RestsOnTable(const Brick& b) {
 
 }  // namespace
 
+std::vector<BrickSize> StockedSizes(const std::vector<std::string>& stock) {
+  std::vector<BrickSize> out;
+  for (const BrickSize& s : BrickFamily())
+    if (stock.empty() || std::find(stock.begin(), stock.end(), s.name) != stock.end())
+      out.push_back(s);
+  return out;
+}
+
+bool InFence(const CellConfig& cell, const Eigen::Vector2d& xy) {
+  return (xy.array() >= cell.fence_min.array()).all() &&
+         (xy.array() <= cell.fence_max.array()).all();
+}
+
 bool TwoEndToEnd(const std::string& size, const std::vector<std::string>& stock) {
   if (size.empty()) return false;
   const BrickSize& me = BrickSizeByName(size);
   constexpr double kSame = 0.0012;  // m; two bricks touch with a fraction of a mm between
-  for (const BrickSize& s : BrickFamily()) {
-    const bool stocked =
-        stock.empty() || std::find(stock.begin(), stock.end(), s.name) != stock.end();
-    if (stocked && std::abs(s.width - me.width) < kSame &&
-        std::abs(2 * s.length - me.length) < kSame)
+  for (const BrickSize& s : StockedSizes(stock))
+    if (std::abs(s.width - me.width) < kSame && std::abs(2 * s.length - me.length) < kSame)
       return true;
-  }
   return false;
 }
 
 std::optional<bool> MayBeAPair(const Brick& b, const std::vector<std::string>& stock) {
   if (b.size.empty() || OnItsSide(b)) return std::nullopt;
-  std::vector<BrickSize> stocked;
-  for (const BrickSize& s : BrickFamily())
-    if (stock.empty() || std::find(stock.begin(), stock.end(), s.name) != stock.end())
-      stocked.push_back(s);
+  const std::vector<BrickSize> stocked = StockedSizes(stock);
   const BrickSize& me = BrickSizeByName(b.size);
   constexpr double kSame = 0.0012;  // m; two bricks touch with a fraction of a mm between
   auto same = [](double x, double y) { return std::abs(x - y) < kSame; };
@@ -146,8 +152,7 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
     const Eigen::Vector2d xy = b.centre_B.head<2>();
     // The fence in height too: a brick's top lies within a few centimetres of the table.
     if (b.centre_B.z() < -0.01 || b.centre_B.z() > 0.06) continue;
-    if ((xy.array() < cell.fence_min.array()).any() || (xy.array() > cell.fence_max.array()).any())
-      continue;
+    if (!InFence(cell, xy)) continue;
     // One brick of the family, as measured: a blob matched to no size, or whose sides are
     // off its size's (two bricks end to end read as a longer one), may be several bricks
     // and would put them all in the kit.
