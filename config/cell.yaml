@@ -18,6 +18,11 @@ behaviour:
   wait_s: 8                  # how long to wait for a person to add bricks before giving up
   bin_capacity: 24
   min_score: 0.3             # detections scoring below this are not picked
+  # After the link to the arm or hand drops (a network loss, no reply): how many times to open a
+  # new session, 2 s apart, before stopping with exit 3. Once back, the arm first looks for a
+  # person in the cell, then rises straight up and finishes the pick it was on. Left out: 0,
+  # never move again on its own after a lost link.
+  reconnect_attempts: 2
   # The brick sizes on this cell's table (1x2, 2x2, 1x4, 2x3, 2x4, 2x6). Leave it out when any
   # may come: every brick that two smaller ones could make is then pushed at one half before it
   # is picked. In simulation the scene's sizes are used.

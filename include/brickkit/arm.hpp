@@ -46,6 +46,10 @@ class Arm {
                                   const ExecutionMonitor& monitor = nullptr) = 0;
   // Brings the arm to rest where it is.
   virtual void Stop() = 0;
+  // After a ConnectionLost: opens the link again and clears the robot's errors. True if the arm
+  // answers and is ready for a new trajectory (it stays where it stopped). A backend that cannot
+  // reconnect returns false.
+  virtual bool Reconnect() { return false; }
 };
 
 }  // namespace brickkit

@@ -27,6 +27,9 @@ struct CellConfig {
   double wait_s = 8;
   int bin_capacity = 24;
   double min_score = 0.3;
+  // New sessions tried after a lost link (ConnectionLost), kReconnectPause apart; 0: stop.
+  int reconnect_attempts = 0;
+  static constexpr double kReconnectPause = 2.0;  // s
 
   // Layout (from the scene): where bricks may be picked, and the bin.
   Eigen::Vector2d fence_min{0.25, -0.3}, fence_max{0.7, 0.35};  // m, in B

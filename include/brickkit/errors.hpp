@@ -19,6 +19,14 @@ class BackendError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The link to a device dropped, or the device stopped answering (a network loss, a timeout):
+// the device itself may be fine. Arm::Reconnect (Gripper::Reconnect) may bring it back; every
+// other BackendError needs a person.
+class ConnectionLost : public BackendError {
+ public:
+  using BackendError::BackendError;
+};
+
 // Throws InputError(message) unless condition holds; for checking user input.
 inline void ThrowUnless(bool condition, const std::string& message) {
   if (!condition) throw InputError(message);

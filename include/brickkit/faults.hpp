@@ -25,8 +25,8 @@ enum class FaultKind {
   kNoise,       // a burst of heavy sensor noise
   kAdd,         // a person drops an extra brick onto the table mid-order
   kRemove,      // a person takes a brick off the table mid-order
-  kDisconnect,  // the arm's connection is lost during a move
-  kTimeout,     // the arm stops answering during a move
+  kDisconnect,  // the arm's connection is lost during a move (back after Reconnect)
+  kTimeout,     // the arm stops answering during a move (back after Reconnect)
   kLatency,     // every image arrives late
 };
 
@@ -34,8 +34,9 @@ const char* ToString(FaultKind kind);
 
 struct FaultSpec {
   FaultKind kind = FaultKind::kSlip;
-  int trigger = 1;  // on the n-th grasp (slip, drop), capture (camera, remove) or move
-  int count = 3;    // frames affected (blackout, freeze, noise)
+  int trigger = 1;             // on the n-th grasp (slip, drop), capture (camera, remove) or move
+  bool trigger_given = false;  // in the text ("disconnect:5"); else a trial may draw one
+  int count = 3;               // frames affected (blackout, freeze, noise)
   double seconds =
       0.3;  // delay (latency), time into the transfer (drop: 0.1 unless given), time of an add
 };
@@ -66,6 +67,8 @@ class FaultInjector {
   Camera& camera();
   const FaultSpec& fault() const { return fault_; }
   const FaultRecord& record() const { return record_; }
+  // disconnect, timeout: the sim time a reconnect takes (a new session with the robot), s.
+  static constexpr double kReconnectSeconds = 2.0;
 
   // The part of a fault that must be in the world before it is built: an added brick is a
   // scheduled drop (a person's), of one of `colours`, somewhere free in the placement region.
@@ -85,6 +88,7 @@ class FaultInjector {
   std::unique_ptr<FaultyGripper> gripper_;
   std::unique_ptr<FaultyCamera> camera_;
   int grasps_ = 0, captures_ = 0, moves_ = 0;
+  bool link_lost_ = false;  // disconnect, timeout: until Reconnect
   bool drop_armed_ = false;
   int drop_move_ = 0;  // the arm move (counted) in which a drop happens
   double normal_friction_ = 1;

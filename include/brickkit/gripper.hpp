@@ -22,6 +22,9 @@ class Gripper {
   virtual GripperState state() = 0;
   // Stops the fingers where they are (and releases the grasp force).
   virtual void Stop() = 0;
+  // After a ConnectionLost: opens the link to the hand again. True if it answers; the fingers
+  // keep what they held. A backend that cannot reconnect returns false.
+  virtual bool Reconnect() { return false; }
 };
 
 }  // namespace brickkit

@@ -52,8 +52,13 @@ class JointPositionRobot {
 
 class HwArm : public Arm {
  public:
+  // Opens a new session with the robot (a new franka::Robot); throws BackendError if it cannot.
+  using RobotFactory = std::function<std::unique_ptr<JointPositionRobot>()>;
+
+  // `reconnect`: how Reconnect opens a new session (nullptr: the arm cannot reconnect).
   HwArm(std::unique_ptr<JointPositionRobot> robot, const std::array<JointLimits, kChainDof>& limits,
-        const FrankaConfig& config, RecoveryPolicy::Logger logger = nullptr);
+        const FrankaConfig& config, RecoveryPolicy::Logger logger = nullptr,
+        RobotFactory reconnect = nullptr);
 
   ArmState state() override;
   // Rejects (before anything is commanded) a trajectory that is not at 1 kHz, does not start at
@@ -64,6 +69,9 @@ class HwArm : public Arm {
                           const ExecutionMonitor& monitor = nullptr) override;
   // Asks a running Execute (another thread) to bring the arm to rest; it returns kStopped.
   void Stop() override { stop_requested_ = true; }
+  // A new session (the factory), then automatic error recovery (the lost link left the robot in
+  // a communication reflex) and one read. False, logged, if any of it fails.
+  bool Reconnect() override;
 
   const RecoveryPolicy& recovery() const { return recovery_; }
   JointPositionRobot& robot() { return *robot_; }
@@ -72,6 +80,7 @@ class HwArm : public Arm {
   ExecutionResult Stream(const JointTrajectory& trajectory, const ExecutionMonitor& monitor);
 
   std::unique_ptr<JointPositionRobot> robot_;
+  RobotFactory reconnect_;
   std::array<JointLimits, kChainDof> limits_;
   FrankaConfig config_;
   RecoveryPolicy recovery_;

@@ -35,7 +35,11 @@ class GripperPort {
 class HwGripper : public Gripper {
  public:
   using Logger = std::function<void(const std::string&)>;
-  HwGripper(std::unique_ptr<GripperPort> port, const FrankaConfig& config, Logger logger = nullptr);
+  // Opens a new session with the hand (a new franka::Gripper); throws if it cannot.
+  using PortFactory = std::function<std::unique_ptr<GripperPort>()>;
+  // `reconnect`: how Reconnect opens a new session (nullptr: the hand cannot reconnect).
+  HwGripper(std::unique_ptr<GripperPort> port, const FrankaConfig& config, Logger logger = nullptr,
+            PortFactory reconnect = nullptr);
 
   bool Move(double width, double speed) override;
   // The hand decides (its verdict is returned); when the opening it then reports disagrees with
@@ -46,12 +50,15 @@ class HwGripper : public Gripper {
   bool GraspWithDefaults(double width);
   GripperState state() override;
   void Stop() override;
+  // A new session (the factory) and one read; false, logged, if that fails.
+  bool Reconnect() override;
 
   int disagreements() const { return disagreements_; }  // hand verdict vs rule, since start
 
  private:
   void Log(const std::string& line);
   std::unique_ptr<GripperPort> port_;
+  PortFactory reconnect_;
   FrankaConfig config_;
   Logger logger_;
   int disagreements_ = 0;

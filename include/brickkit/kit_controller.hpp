@@ -74,6 +74,17 @@ class KitController {
   // Up to the usual release height if the TCP is low over the bin (after a release), so that a
   // move to anywhere else cannot sweep the fingers through a wall. False if the arm stopped.
   bool RaiseOutOfBin(bool cobot, Report* report);
+  // Straight up until the TCP is at height `z` (m), if it is lower. False if the arm stopped.
+  bool RiseTo(double z, bool cobot, Report* report);
+  // A person in the cell (`seen` shows something tall the arm is not): a protective stop,
+  // imaging every 0.25 s, until the way is clear (true; *stopped tells whether it stopped) or
+  // cell.wait_s has passed (false).
+  bool ClearOfPeople(const Frame& seen, const KitRunOptions& options, Report* report,
+                     bool* stopped);
+  // After a ConnectionLost (`why`): new sessions with the arm, and with the hand if its link
+  // went too, up to cell.reconnect_attempts times, kReconnectPause apart. True once both answer
+  // (said in the report's warnings); false if they never did or reconnecting is off.
+  bool Reconnect(const std::string& why, Report* report);
 
   Order CountBin(const DetectionResult& detections) const;
   JointVector Home() const;
@@ -95,6 +106,8 @@ class KitController {
     double largest_area = 0;
     double largest_side_area = 0;
   };
+  // What the bin should show of `target`, let go at `slot`.
+  Released LetGo(const Target& target, const Eigen::Vector2d& slot) const;
   std::vector<Released> released_;
   int set_aside_ = 0;                       // bricks taken off others this run
   std::optional<JointVector> over_bin_q_;   // the arm after its last release, over the bin

@@ -36,6 +36,12 @@ class RecoveryPolicy {
   RecoveryAction OnError(RobotErrorKind kind, const std::string& command,
                          const std::string& message);
 
+  // A lost link: may the arm open a new session and clear the communication reflex? Only if
+  // automatic recovery is enabled; decides and logs.
+  bool MayReconnect(const std::string& message);
+  // The outcome of a reconnect, logged.
+  void OnReconnect(bool ok, const std::string& message);
+
   const std::vector<std::string>& log() const { return log_; }  // every decision, in order
   int recoveries() const { return recoveries_; }                // since construction
 

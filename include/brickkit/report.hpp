@@ -35,8 +35,9 @@ struct Report {
   double sim_time_s = 0, wall_time_s = 0, mean_cycle_s = 0;
   int limit_violations = 0;
   int protective_stops = 0;
-  int pushes = 0;     // touching bricks pushed apart so that perception can tell them apart
-  int set_aside = 0;  // bricks taken off a pile with a needed brick in it, put down on free table
+  int pushes = 0;      // touching bricks pushed apart so that perception can tell them apart
+  int set_aside = 0;   // bricks taken off a pile with a needed brick in it, put down on free table
+  int reconnects = 0;  // lost links to the robot, reconnected and resumed
   std::vector<std::string> errors;
   std::vector<std::string> warnings;  // sensor anomalies noticed on the control side (camera)
   Order shortfall;                    // bricks still missing when the run ended

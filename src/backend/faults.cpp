@@ -56,6 +56,7 @@ FaultSpec ParseFault(const std::string& text) {
     } else {
       ThrowUnless(v == std::floor(v), "");
       f.trigger = static_cast<int>(v);
+      f.trigger_given = true;
     }
   } catch (...) {
     throw InputError("--faults: bad argument in '" + text +
@@ -82,11 +83,23 @@ std::vector<FaultSpec> ParseFaultList(const std::string& text) {
 class FaultInjector::FaultyArm : public Arm {
  public:
   explicit FaultyArm(FaultInjector& f) : f_(f) {}
-  ArmState state() override { return f_.cell_.arm().state(); }
+  ArmState state() override {
+    CheckLink();
+    return f_.cell_.arm().state();
+  }
   void Stop() override { f_.cell_.arm().Stop(); }
+  // The link comes back after a new session is opened (kReconnectSeconds of sim time); the arm
+  // stayed where it was brought to rest.
+  bool Reconnect() override {
+    if (!f_.link_lost_) return true;
+    f_.cell_.Wait(kReconnectSeconds);
+    f_.link_lost_ = false;
+    return f_.cell_.arm().Reconnect();
+  }
 
   ExecutionResult Execute(const JointTrajectory& trajectory,
                           const ExecutionMonitor& monitor) override {
+    CheckLink();
     ++f_.moves_;
     const FaultKind kind = f_.fault_.kind;
     const bool lose_link = (kind == FaultKind::kDisconnect || kind == FaultKind::kTimeout) &&
@@ -111,14 +124,20 @@ class FaultInjector::FaultyArm : public Arm {
       return monitor ? monitor(s) : true;
     };
     ExecutionResult r = f_.cell_.arm().Execute(trajectory, wrapped);
-    if (lose_link && f_.record_.injected)
-      throw BackendError(kind == FaultKind::kDisconnect
-                             ? "arm: connection lost during the move (injected fault)"
-                             : "arm: the robot did not answer within 0.1 s (injected fault)");
+    if (lose_link && f_.record_.injected) {
+      f_.link_lost_ = true;  // the robot brought itself to rest (the monitor stopped it)
+      throw ConnectionLost(kind == FaultKind::kDisconnect
+                               ? "arm: connection lost during the move (injected fault)"
+                               : "arm: the robot did not answer within 0.1 s (injected fault)");
+    }
     return r;
   }
 
  private:
+  void CheckLink() const {
+    if (f_.link_lost_) throw ConnectionLost("arm: no connection (injected fault; reconnect first)");
+  }
+
   FaultInjector& f_;
 };
 

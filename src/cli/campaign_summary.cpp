@@ -180,7 +180,9 @@ bool FaultDetected(const std::string& kind, const json& report, int exit_code, b
   }
   if (kind == "blackout" || kind == "freeze")
     return !report.value("warnings", json::array()).empty();
-  if (kind == "disconnect" || kind == "timeout") return exit_code == 3;
+  // Stopped with a backend fault, or reconnected and said so.
+  if (kind == "disconnect" || kind == "timeout")
+    return exit_code == 3 || report.value("reconnects", 0) > 0;
   if (kind == "add") {
     if (seen) return true;
     for (const json& e : report.value("errors", json::array()))

@@ -14,7 +14,7 @@ namespace brickkit::cli {
 // Whether an injected fault shows in the report (the control side's view, never the truth):
 //   slip, drop          a pick ended slipped, dropped, missed or gave_up
 //   blackout, freeze    the camera monitor flagged a black or stale frame (report.warnings)
-//   disconnect, timeout the run ended in a backend fault
+//   disconnect, timeout the run ended in a backend fault, or it reconnected (report.reconnects)
 //   add                 the controller's perception saw the dropped brick on the table
 //                       afterwards (`seen`, from the trial), or it fell in the bin and the
 //                       report says the bin holds more than ordered

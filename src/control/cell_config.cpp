@@ -1,6 +1,7 @@
 #include "brickkit/cell_config.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "brickkit/brick_family.hpp"
 #include "brickkit/errors.hpp"
@@ -22,6 +23,13 @@ CellConfig LoadCellConfig(const std::string& path) {
       f.Fail("must be within [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return v;
   };
+  auto count = [](const YamlField& parent, const char* key, int lo, int hi) {
+    const YamlField f = parent.RequireField(key);
+    const double v = f.AsDouble();
+    if (!(v >= lo && v <= hi && v == std::floor(v)))
+      f.Fail("must be a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+    return static_cast<int>(v);
+  };
   c.grasp_force = positive(s, "grasp_force_n", 1, 70);
   c.max_tcp_speed = positive(s, "max_tcp_speed", 0.01, 1.7);
   c.cobot_tcp_speed = positive(s, "cobot_tcp_speed", 0.01, 0.25);
@@ -33,18 +41,18 @@ CellConfig LoadCellConfig(const std::string& path) {
     if (g["speed"].defined()) c.grasp_speed = positive(g, "speed", 0.01, 0.2);
     if (g["epsilon_inner"].defined()) c.epsilon_inner = positive(g, "epsilon_inner", 0, 0.02);
     if (g["epsilon_outer"].defined()) c.epsilon_outer = positive(g, "epsilon_outer", 0, 0.02);
-    if (g["max_attempts"].defined())
-      c.max_attempts = static_cast<int>(positive(g, "max_attempts", 1, 10));
+    if (g["max_attempts"].defined()) c.max_attempts = count(g, "max_attempts", 1, 10);
   }
   if (const YamlField b = root["behaviour"]; b.defined()) {
-    b.ExpectMap({"strategy", "wait_s", "bin_capacity", "min_score", "stock"});
+    b.ExpectMap({"strategy", "wait_s", "bin_capacity", "min_score", "reconnect_attempts", "stock"});
     c.strategy = b.GetString("strategy", c.strategy);
     if (c.strategy != "leftmost" && c.strategy != "nearest")
       b["strategy"].Fail("must be leftmost or nearest");
     if (b["wait_s"].defined()) c.wait_s = positive(b, "wait_s", 0, 3600);
-    if (b["bin_capacity"].defined())
-      c.bin_capacity = static_cast<int>(positive(b, "bin_capacity", 1, 200));
+    if (b["bin_capacity"].defined()) c.bin_capacity = count(b, "bin_capacity", 1, 200);
     if (b["min_score"].defined()) c.min_score = positive(b, "min_score", 0, 1);
+    if (b["reconnect_attempts"].defined())
+      c.reconnect_attempts = count(b, "reconnect_attempts", 0, 10);
     if (const YamlField stock = b["stock"]; stock.defined())
       for (const YamlField& item : stock.Items()) {
         const std::string name = item.AsString();

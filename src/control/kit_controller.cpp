@@ -110,15 +110,64 @@ bool KitController::InBin(const Eigen::Vector2d& xy) const {
 }
 
 bool KitController::RaiseOutOfBin(bool cobot, Report* report) {
-  const PickMotionOptions usual = KitPickMotion(cell_, cobot);
-  const JointVector q = backend_.arm->state().q;
-  const Eigen::Vector3d p = ForwardKinematics(chain_, q).translation();
+  const Eigen::Vector3d p = ForwardKinematics(chain_, backend_.arm->state().q).translation();
   const Eigen::Vector2d d = (p.head<2>() - cell_.bin_centre).cwiseAbs();
   const Eigen::Vector2d outer = cell_.bin_inner_half + Eigen::Vector2d::Constant(0.05);
-  if (d.x() > outer.x() || d.y() > outer.y() || p.z() >= usual.bin_release_z - 0.001) return true;
+  if (d.x() > outer.x() || d.y() > outer.y()) return true;
+  return RiseTo(KitPickMotion(cell_, cobot).bin_release_z, cobot, report);
+}
+
+bool KitController::RiseTo(double z, bool cobot, Report* report) {
+  const JointVector q = backend_.arm->state().q;
+  const double dz = z - ForwardKinematics(chain_, q).translation().z();
+  if (dz < 0.001) return true;
   JointTrajectory up;
-  return PlanVerticalMove(chain_, q, usual.bin_release_z - p.z(), usual.motion, &up) &&
+  return PlanVerticalMove(chain_, q, dz, KitPickMotion(cell_, cobot).motion, &up) &&
          Move(up, nullptr, report).ok();
+}
+
+bool KitController::ClearOfPeople(const Frame& seen, const KitRunOptions& options, Report* report,
+                                  bool* stopped) {
+  const bool hazard = HazardIn(seen);
+  if (options.observer != nullptr) options.observer->OnHazard(hazard);
+  *stopped = hazard;
+  if (!hazard) return true;
+  ++report->protective_stops;
+  const double stop_start = backend_.arm->state().time_s;
+  while (backend_.arm->state().time_s - stop_start < cell_.wait_s) {
+    wait_(0.25);
+    const Frame look = backend_.camera->Capture();
+    const bool still = HazardIn(look);
+    if (options.observer != nullptr) {
+      options.observer->OnFrame("hazard", look, backend_.arm->state().q, nullptr);
+      options.observer->OnHazard(still);
+    }
+    if (!still) return true;
+  }
+  return false;
+}
+
+bool KitController::Reconnect(const std::string& why, Report* report) {
+  for (int attempt = 1; attempt <= cell_.reconnect_attempts; ++attempt) {
+    if (attempt > 1) wait_(CellConfig::kReconnectPause);
+    bool ok = backend_.arm->Reconnect();
+    if (ok) {
+      try {
+        backend_.gripper->state();
+      } catch (const ConnectionLost&) {  // the hand's link went too
+        ok = backend_.gripper->Reconnect();
+      }
+    }
+    if (ok) {
+      ++report->reconnects;
+      report->warnings.push_back("the link to the robot was lost (" + why +
+                                 "); reconnected at attempt " + std::to_string(attempt) +
+                                 ", resumed");
+      if (progress_ != nullptr) *progress_ << "reconnected after: " << why << "\n" << std::flush;
+      return true;
+    }
+  }
+  return false;
 }
 
 bool KitController::TouchingStayed(const Target& t, const KitRunOptions& options) {
@@ -502,6 +551,41 @@ JointVector KitController::Home() const {
   return JointVector(panda::kHomeQ.data());
 }
 
+KitController::Released KitController::LetGo(const Target& target,
+                                             const Eigen::Vector2d& slot) const {
+  const Brick& b = target.brick;
+  Released let_go{slot, b.colour};
+  if (b.size.empty()) return let_go;
+  // A size the cell does not stock was a misreading (part of the brick hidden): it is the
+  // smallest stocked size at least that large, as the bin will show it.
+  const BrickSize* size = &BrickSizeByName(b.size);
+  if (!cell_.stock.empty() &&
+      std::find(cell_.stock.begin(), cell_.stock.end(), b.size) == cell_.stock.end()) {
+    const BrickSize* larger = nullptr;
+    for (const std::string& name : cell_.stock) {
+      const BrickSize& s = BrickSizeByName(name);
+      if (s.length * s.width >= size->length * size->width &&
+          (!larger || s.length * s.width < larger->length * larger->width))
+        larger = &s;
+    }
+    if (larger) size = larger;
+  }
+  let_go.area = size->length * size->width;
+  let_go.side_area = size->length * (size->height + kStudHeight);
+  // The fingers measured one side (target.width); the other came from an image that may have
+  // seen only part of the brick (the arm over it: demo2 1409 took a 2x2 for a 1x2). Any
+  // stocked brick with that side may be the one that went in.
+  let_go.largest_area = let_go.area, let_go.largest_side_area = let_go.side_area;
+  for (const BrickSize& s : StockedSizes(cell_.stock)) {
+    if (std::abs(s.width - target.width) > 0.0012 && std::abs(s.length - target.width) > 0.0012)
+      continue;
+    let_go.largest_area = std::max(let_go.largest_area, s.length * s.width);
+    let_go.largest_side_area =
+        std::max(let_go.largest_side_area, s.length * (s.height + kStudHeight));
+  }
+  return let_go;
+}
+
 Report KitController::Run(const Order& order, const KitRunOptions& options) {
   const auto wall0 = Clock::now();
   cobot_ = options.cobot;
@@ -616,249 +700,45 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     return Move(PlanJointMove(chain_, backend_.arm->state().q, Home(), mo), nullptr, &report).ok();
   };
 
-  for (;;) {
-    if (remaining().empty()) {
-      // All released: home, where the bin is in full view, and count it.
-      if (home_needed) {
-        go_home();
-        home_needed = false;
-      }
-      const int released = placed;
-      verify_bin(true);
-      if (remaining().empty()) break;
-      int seen_in_bin = 0;
-      for (const auto& [c, n] : in_bin) seen_in_bin += n;
-      if (seen_in_bin < released) {
-        // Either a brick bounced out or the bin's count is wrong; adding more could over-fill
-        // the kit, so stop and say so.
-        report.stop_reason = "the bin shows " + std::to_string(seen_in_bin) + " bricks after " +
-                             std::to_string(released) + " were released";
-        break;
-      }
-      continue;
-    }
+  // The brick in the fingers, from a good grasp until it is let go or lost: what a resume after
+  // a lost link needs to finish the pick.
+  struct Holding {
+    Target target;
     PickRecord pick;
-    const double pick_start = now();
-    auto phase_start = Clock::now();
-    const DetectionResult seen = Perceive(options, "perceive");
-    pick.phases_s["perceive"] = Since(phase_start);
+    double pick_start = 0;
+  };
+  std::optional<Holding> holding;
+  bool resume = false;  // the link came back: look, rise, then finish what was under way
 
-    // A person in the cell: a protective stop until the way is clear.
-    const bool hazard = HazardIn(last_frame_);
-    if (options.observer != nullptr) options.observer->OnHazard(hazard);
-    if (hazard) {
-      ++report.protective_stops;
-      const double stop_start = now();
-      bool clear = false;
-      while (now() - stop_start < cell_.wait_s) {
-        wait_(0.25);
-        const Frame look = backend_.camera->Capture();
-        const bool still = HazardIn(look);
-        if (options.observer != nullptr) {
-          options.observer->OnFrame("hazard", look, backend_.arm->state().q, nullptr);
-          options.observer->OnHazard(still);
-        }
-        if (!still) {
-          clear = true;
-          break;
-        }
-      }
-      if (!clear) {
-        report.stop_reason = "an unknown object (a person?) stayed in the work area";
-        break;
-      }
-      continue;
-    }
-
-    // Candidates and the target (src/control/target_choice.cpp, shared with brickkit replay).
-    const ChoiceInputs choice_inputs{
-        remaining(), given_up, ForwardKinematics(chain_, backend_.arm->state().q).translation(),
-        Probed()};
-    const TargetChoice choice = ChooseTarget(seen, last_frame_, cell_, choice_inputs);
-    if (options.observer != nullptr) options.observer->OnChoice(choice_inputs, choice);
-    if (choice.candidates.empty()) {
-      if (home_needed) {
-        // The arm, up by the bin, can hide much of the table: look again from out of view.
-        if (!go_home()) break;
-        home_needed = false;
-        continue;
-      }
-      if (!counted_at_home) {
-        // From out of view the bin is seen whole: its count decides what is still needed (a
-        // release the arm hid, or a brick that was not the one chosen, is settled here before
-        // waiting for bricks that may not be needed at all).
-        verify_bin(true);
-        continue;
-      }
-      // A brick put back because its neighbour came up with it may be free now that the
-      // neighbour has been taken alone: try each such place once more before waiting.
-      if (!put_back.empty()) {
-        for (const Eigen::Vector2d& p : put_back) {
-          std::erase_if(given_up, [&](const Eigen::Vector2d& g) { return (g - p).norm() < 1e-9; });
-          retried.push_back(p);
-        }
-        put_back.clear();
-        continue;
-      }
-      if (SetAside(seen, choice_inputs.need, options.cobot, &report)) {
-        home_needed = true;
-        counted_at_home = false;
-        idle_since = now();
-        continue;
-      }
-      if (PushApart(seen, choice_inputs.need, options.cobot, &report)) {
-        home_needed = true;
-        counted_at_home = false;
-        idle_since = now();
-        continue;
-      }
-      if (now() - idle_since >= cell_.wait_s) {
-        report.stop_reason = "not enough bricks on the table: waited " +
-                             std::to_string(cell_.wait_s) + " s for more";
-        break;
-      }
-      wait_(0.5);  // a person may add bricks
-      continue;
-    }
-    const Target* target = choice.target();
-    // The arm (over the bin, or up after a push) may stand between the camera and what lies
-    // around the target: a touching brick there would not be seen, and could come up with it.
-    // Look again from out of view first.
-    if (home_needed) {
-      const auto highest =
-          HighestWithin(last_frame_, target->brick.centre_B.head<2>(), kLookAround);
-      if (highest && *highest > kArmAbove) {
-        if (!go_home()) break;
-        home_needed = false;
-        continue;
-      }
-    }
-    // Two bricks touching can look like one: two 1x4 side by side like a 2x4, a 2x4 and a 2x2
-    // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
-    // to be one), a pair comes apart.
-    if (const auto along = PairProbe(target->brick)) {
-      if (PushBlob(target->brick, *along, options.cobot,
-                   *along ? "may be two bricks side by side" : "may be two bricks end to end",
-                   &report)) {
-        home_needed = true;
-        counted_at_home = false;
-        continue;
-      }
-      // No free, reachable way to push it: taken as one brick, and said so.
-      report.warnings.push_back("the " + target->brick.colour + " " + target->brick.size +
-                                " may be two bricks and could not be pushed to tell: taken as one");
-    }
-    const Brick& b = target->brick;
+  // The pick from the transfer on: carries the brick in the fingers to the bin along
+  // `transfer`, lets it go and accounts for it. False: the arm stopped, the run ends.
+  auto deliver = [&](const Target& target, const JointTrajectory& transfer, PickRecord& pick,
+                     double pick_start) {
+    const Brick& b = target.brick;
     const Eigen::Vector2d xy = b.centre_B.head<2>();
-    if ((xy - last_target).norm() < 0.01) {
-      ++attempts_here;
-    } else {
-      attempts_here = 1;
-      last_target = xy;
-    }
-    pick.colour = b.colour;
-    pick.size = b.size;
-    pick.attempts = attempts_here;
-
-    // Plan: TCP 1 mm above the top face, fingers across the brick.
-    phase_start = Clock::now();
-    motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
-    const Eigen::Vector3d grasp(target->at.x(), target->at.y(), b.centre_B.z() + 0.001);
-    pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
-    // From low over the bin (after a release) the approach must rise clear of the walls.
-    PickPlan plan =
-        PlanKitPick(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw}, &motion);
-    if (plan.ok() && !ClearsBinWalls(chain_, cell_, plan.segments.front().trajectory, kPadReach)) {
-      if (!RaiseOutOfBin(options.cobot, &report)) break;
-      plan = PlanKitPick(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw}, &motion);
-    }
-    const JointVector q_plan = backend_.arm->state().q;
-    if (options.observer != nullptr)
-      options.observer->OnPlan(q_plan, {grasp, target->yaw}, placed, motion, plan);
-    pick.phases_s["plan"] = Since(phase_start);
-    if (!plan.ok()) {
-      report.errors.push_back("cannot plan a pick of the " + b.colour + " brick at (" +
-                              std::to_string(xy.x()) + ", " + std::to_string(xy.y()) +
-                              "): " + plan.failure);
-      given_up.push_back(xy);
-      pick.outcome = "unreachable";
-      pick.cycle_s = now() - pick_start;
-      record(pick);
-      continue;
-    }
-    auto segment = [&](const char* phase) -> const JointTrajectory& {
-      for (const TrajectorySegment& s : plan.segments)
-        if (s.phase == phase) return s.trajectory;
-      throw BackendError(std::string("pick plan has no ") + phase + " move");
-    };
-    home_needed = true;
-    counted_at_home = false;
-
-    // Approach, open to the brick's width plus room for the fingers, descend, grasp.
-    double ts = now();
-    if (!Move(segment("approach"), nullptr, &report).ok()) break;
-    verify_bin(false);  // the arm is away from the bin now
-    if (std::abs(backend_.gripper->state().width - target->opening) > 0.002)
-      backend_.gripper->Move(target->opening, kOpenSpeed);
-    pick.phases_s["approach"] = now() - ts;
-    ts = now();
-    if (!Move(segment("descend"), nullptr, &report).ok()) break;
-    const bool grasped =
-        backend_.gripper->Grasp(target->width, cell_.grasp_speed, cell_.grasp_force,
-                                cell_.epsilon_inner, cell_.epsilon_outer);
-    const double width = backend_.gripper->state().width;
-    const bool width_ok =
-        std::abs(width - target->width) <= std::max(cell_.epsilon_inner, cell_.epsilon_outer);
-    if (options.observer != nullptr) options.observer->OnGrasp(grasped, width, width_ok);
-    pick.phases_s["grasp"] = now() - ts;
-    ts = now();
-    if (!grasped || !width_ok) {
-      // A miss: open, go back up and look again.
-      backend_.gripper->Move(0.08, kOpenSpeed);
-      Move(segment("lift"), nullptr, &report);
-      pick.phases_s["lift"] = now() - ts;
-      pick.outcome = "missed";
-      if (attempts_here >= cell_.max_attempts) {
-        given_up.push_back(xy);
-        pick.outcome = "gave_up";
-        report.errors.push_back("gave up on the " + b.colour + " brick at (" +
-                                std::to_string(xy.x()) + ", " + std::to_string(xy.y()) +
-                                ") after " + std::to_string(attempts_here) + " attempts");
-      }
-      pick.cycle_s = now() - pick_start;
-      record(pick);
-      continue;
-    }
-    if (!Move(segment("lift"), nullptr, &report).ok()) break;
-    pick.phases_s["lift"] = now() - ts;
-    if (!backend_.gripper->state().is_grasped) {
-      backend_.gripper->Move(0.08, kOpenSpeed);
-      pick.outcome = "slipped";
-      pick.cycle_s = now() - pick_start;
-      record(pick);
-      continue;
-    }
+    const Eigen::Vector3d grasp(target.at.x(), target.at.y(), b.centre_B.z() + 0.001);
     // Transfer, watching the fingers: a drop stops the arm.
-    ts = now();
+    double ts = now();
     bool dropped = false;
     const ExecutionResult tr = Move(
-        segment("transfer"),
+        transfer,
         [&](const ArmState&) {
           dropped = !backend_.gripper->state().is_grasped;
           return !dropped;
         },
         &report);
-    pick.phases_s["transfer"] = now() - ts;
-    if (tr.status == ExecutionResult::Status::kRejected) break;
+    pick.phases_s["transfer"] += now() - ts;
+    if (tr.status == ExecutionResult::Status::kRejected) return false;
     ts = now();
     // Over the bin the table is in view. A brick that touched this one and has gone too
     // left with it: the fingers hold a connected shape (L, T) or bricks stuck together, not
     // one brick of the order. It goes back where it came from and is left there.
-    if (!dropped && !target->touching.empty() && !TouchingStayed(*target, options)) {
+    if (!dropped && !target.touching.empty() && !TouchingStayed(target, options)) {
+      holding.reset();  // not for the kit: a resume must not carry it to the bin
       const std::string where = "(" + std::to_string(xy.x()) + ", " + std::to_string(xy.y()) + ")";
-      if (!RaiseOutOfBin(options.cobot, &report)) break;
+      if (!RaiseOutOfBin(options.cobot, &report)) return false;
       const PickPlan back =
-          PlanPicks(chain_, backend_.arm->state().q, {{grasp, target->yaw}}, motion);
+          PlanPicks(chain_, backend_.arm->state().q, {{grasp, target.yaw}}, motion);
       auto back_segment = [&](const char* phase) -> const JointTrajectory& {
         for (const TrajectorySegment& seg : back.segments)
           if (seg.phase == phase) return seg.trajectory;
@@ -866,9 +746,9 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       };
       if (!back.ok() || !Move(back_segment("approach"), nullptr, &report).ok() ||
           !Move(back_segment("descend"), nullptr, &report).ok())
-        break;
-      backend_.gripper->Move(target->opening, kOpenSpeed);
-      if (!Move(back_segment("lift"), nullptr, &report).ok()) break;
+        return false;
+      backend_.gripper->Move(target.opening, kOpenSpeed);
+      if (!Move(back_segment("lift"), nullptr, &report).ok()) return false;
       given_up.push_back(xy);
       // The piece that came up with it hung from it over the bin and may have fallen in: one
       // more of its colour in the bin is that piece, part of the kit (demo3 1408).
@@ -884,7 +764,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
                                 "bricks): put back, not kitted");
       pick.cycle_s = now() - pick_start;
       record(pick);
-      continue;
+      return true;
     }
     // Lower straight down into the slot before letting go: a brick dropped from a few mm
     // lands flat where it was put instead of bouncing into its neighbours. Back up after.
@@ -906,20 +786,11 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
             return !let_go;
           },
           &report);
-      if (lr.status == ExecutionResult::Status::kRejected) break;
+      if (lr.status == ExecutionResult::Status::kRejected) return false;
     }
     // Open just enough to let go: the next brick of the same size needs no other opening.
-    backend_.gripper->Move(target->opening, kOpenSpeed);
-    if (low_release) {  // from wherever the lowering ended (it stops on a drop)
-      const JointVector q = backend_.arm->state().q;
-      JointTrajectory raise;
-      // Up to where the empty fingers clear the walls (the transfer may have ended lower).
-      const double up = std::max(release_z, cell_.bin_top_z + 0.025) -
-                        ForwardKinematics(chain_, q).translation().z();
-      if (up > 0.001 && (!PlanVerticalMove(chain_, q, up, motion.motion, &raise) ||
-                         !Move(raise, nullptr, &report).ok()))
-        break;
-    }
+    backend_.gripper->Move(target.opening, kOpenSpeed);
+    holding.reset();
     if (dropped) {
       pick.outcome = "dropped";
       ++dropped_near_bin[b.colour];
@@ -927,49 +798,308 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
       record(pick);
-      continue;
+      return true;
     }
-    pick.phases_s["release"] = now() - ts;
-    over_bin_q_ = backend_.arm->state().q;
-    Released let_go{motion.bin_B.head<2>(), b.colour};
-    if (!b.size.empty()) {
-      // A size the cell does not stock was a misreading (part of the brick hidden): it is the
-      // smallest stocked size at least that large, as the bin will show it.
-      const BrickSize* size = &BrickSizeByName(b.size);
-      if (!cell_.stock.empty() &&
-          std::find(cell_.stock.begin(), cell_.stock.end(), b.size) == cell_.stock.end()) {
-        const BrickSize* larger = nullptr;
-        for (const std::string& name : cell_.stock) {
-          const BrickSize& s = BrickSizeByName(name);
-          if (s.length * s.width >= size->length * size->width &&
-              (!larger || s.length * s.width < larger->length * larger->width))
-            larger = &s;
-        }
-        if (larger) size = larger;
-      }
-      let_go.area = size->length * size->width;
-      let_go.side_area = size->length * (size->height + kStudHeight);
-      // The fingers measured one side (target->width); the other came from an image that
-      // may have seen only part of the brick (the arm over it: demo2 1409 took a 2x2 for a
-      // 1x2). Any stocked brick with that side may be the one that went in.
-      let_go.largest_area = let_go.area, let_go.largest_side_area = let_go.side_area;
-      for (const BrickSize& s : StockedSizes(cell_.stock)) {
-        if (std::abs(s.width - target->width) > 0.0012 &&
-            std::abs(s.length - target->width) > 0.0012)
-          continue;
-        let_go.largest_area = std::max(let_go.largest_area, s.length * s.width);
-        let_go.largest_side_area =
-            std::max(let_go.largest_side_area, s.length * (s.height + kStudHeight));
-      }
-    }
-    released_.push_back(let_go);
+    // Accounted for as soon as it is let go: a lost link on the way up must not lose it.
+    released_.push_back(LetGo(target, motion.bin_B.head<2>()));
     ++placed;
     ++pending[b.colour];
     ++released[b.colour];
     pick.outcome = "placed";
+    if (low_release) {  // from wherever the lowering ended (it stops on a drop)
+      const JointVector q = backend_.arm->state().q;
+      JointTrajectory raise;
+      // Up to where the empty fingers clear the walls (the transfer may have ended lower).
+      const double up = std::max(release_z, cell_.bin_top_z + 0.025) -
+                        ForwardKinematics(chain_, q).translation().z();
+      if (up > 0.001 && (!PlanVerticalMove(chain_, q, up, motion.motion, &raise) ||
+                         !Move(raise, nullptr, &report).ok())) {
+        record(pick);
+        return false;
+      }
+    }
+    pick.phases_s["release"] = now() - ts;
+    over_bin_q_ = backend_.arm->state().q;
     idle_since = now();
     pick.cycle_s = now() - pick_start;
     record(pick);
+    return true;
+  };
+
+  for (;;) {
+    PickRecord pick;
+    double pick_start = 0;
+    const size_t picks_before = report.picks.size();
+    try {
+      if (resume) {
+        // The link came back where the arm was stopped. Nothing moves before the camera has
+        // shown no one in the cell; then straight up to the hover plane, clear of everything.
+        resume = false;
+        Perceive(options, "resume");
+        bool stopped = false;
+        if (!ClearOfPeople(last_frame_, options, &report, &stopped)) {
+          report.stop_reason = "an unknown object (a person?) stayed in the work area";
+          break;
+        }
+        if (!RiseTo(motion.hover_z, options.cobot, &report)) {
+          report.errors.push_back("after the lost link, the arm could not rise straight up");
+          break;
+        }
+        const bool held = backend_.gripper->state().is_grasped;
+        if (held && !holding) {
+          // A brick set aside or being put back: not for the kit, and nowhere planned for it.
+          throw BackendError(
+              "after the lost link the fingers hold a piece that is not for the kit: a person "
+              "must take it");
+        }
+        if (holding) {
+          const Holding h = *holding;
+          pick = h.pick;
+          pick_start = h.pick_start;
+          if (!held) {  // lost while the arm stopped
+            holding.reset();
+            backend_.gripper->Move(h.target.opening, kOpenSpeed);
+            pick.outcome = "dropped";
+            ++dropped_near_bin[pick.colour];
+            pick.cycle_s = now() - pick_start;
+            record(pick);
+            continue;
+          }
+          // On to the bin, from the hover plane, at the usual release height.
+          motion.bin_release_z = KitPickMotion(cell_, options.cobot).bin_release_z;
+          const JointVector q = backend_.arm->state().q;
+          const Eigen::Vector3d over_bin(motion.bin_B.x(), motion.bin_B.y(), motion.bin_release_z);
+          const IkResult to_bin = SolveTopDownIk(chain_, over_bin, motion.bin_yaw, q, motion.ik);
+          if (to_bin.status != IkStatus::kSolved) {
+            report.errors.push_back("after the lost link, no way to the bin with the " +
+                                    pick.colour + " brick");
+            break;
+          }
+          if (!deliver(h.target, PlanJointMove(chain_, q, to_bin.q, motion.motion), pick,
+                       pick_start))
+            break;
+          continue;
+        }
+      }
+      if (remaining().empty()) {
+        // All released: home, where the bin is in full view, and count it.
+        if (home_needed) {
+          go_home();
+          home_needed = false;
+        }
+        const int released = placed;
+        verify_bin(true);
+        if (remaining().empty()) break;
+        int seen_in_bin = 0;
+        for (const auto& [c, n] : in_bin) seen_in_bin += n;
+        if (seen_in_bin < released) {
+          // Either a brick bounced out or the bin's count is wrong; adding more could over-fill
+          // the kit, so stop and say so.
+          report.stop_reason = "the bin shows " + std::to_string(seen_in_bin) + " bricks after " +
+                               std::to_string(released) + " were released";
+          break;
+        }
+        continue;
+      }
+      pick_start = now();
+      auto phase_start = Clock::now();
+      const DetectionResult seen = Perceive(options, "perceive");
+      pick.phases_s["perceive"] = Since(phase_start);
+
+      // A person in the cell: a protective stop until the way is clear.
+      bool stopped = false;
+      if (!ClearOfPeople(last_frame_, options, &report, &stopped)) {
+        report.stop_reason = "an unknown object (a person?) stayed in the work area";
+        break;
+      }
+      if (stopped) continue;
+
+      // Candidates and the target (src/control/target_choice.cpp, shared with brickkit replay).
+      const ChoiceInputs choice_inputs{
+          remaining(), given_up, ForwardKinematics(chain_, backend_.arm->state().q).translation(),
+          Probed()};
+      const TargetChoice choice = ChooseTarget(seen, last_frame_, cell_, choice_inputs);
+      if (options.observer != nullptr) options.observer->OnChoice(choice_inputs, choice);
+      if (choice.candidates.empty()) {
+        if (home_needed) {
+          // The arm, up by the bin, can hide much of the table: look again from out of view.
+          if (!go_home()) break;
+          home_needed = false;
+          continue;
+        }
+        if (!counted_at_home) {
+          // From out of view the bin is seen whole: its count decides what is still needed (a
+          // release the arm hid, or a brick that was not the one chosen, is settled here before
+          // waiting for bricks that may not be needed at all).
+          verify_bin(true);
+          continue;
+        }
+        // A brick put back because its neighbour came up with it may be free now that the
+        // neighbour has been taken alone: try each such place once more before waiting.
+        if (!put_back.empty()) {
+          for (const Eigen::Vector2d& p : put_back) {
+            std::erase_if(given_up,
+                          [&](const Eigen::Vector2d& g) { return (g - p).norm() < 1e-9; });
+            retried.push_back(p);
+          }
+          put_back.clear();
+          continue;
+        }
+        if (SetAside(seen, choice_inputs.need, options.cobot, &report)) {
+          home_needed = true;
+          counted_at_home = false;
+          idle_since = now();
+          continue;
+        }
+        if (PushApart(seen, choice_inputs.need, options.cobot, &report)) {
+          home_needed = true;
+          counted_at_home = false;
+          idle_since = now();
+          continue;
+        }
+        if (now() - idle_since >= cell_.wait_s) {
+          report.stop_reason = "not enough bricks on the table: waited " +
+                               std::to_string(cell_.wait_s) + " s for more";
+          break;
+        }
+        wait_(0.5);  // a person may add bricks
+        continue;
+      }
+      const Target* target = choice.target();
+      // The arm (over the bin, or up after a push) may stand between the camera and what lies
+      // around the target: a touching brick there would not be seen, and could come up with it.
+      // Look again from out of view first.
+      if (home_needed) {
+        const auto highest =
+            HighestWithin(last_frame_, target->brick.centre_B.head<2>(), kLookAround);
+        if (highest && *highest > kArmAbove) {
+          if (!go_home()) break;
+          home_needed = false;
+          continue;
+        }
+      }
+      // Two bricks touching can look like one: two 1x4 side by side like a 2x4, a 2x4 and a 2x2
+      // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
+      // to be one), a pair comes apart.
+      if (const auto along = PairProbe(target->brick)) {
+        if (PushBlob(target->brick, *along, options.cobot,
+                     *along ? "may be two bricks side by side" : "may be two bricks end to end",
+                     &report)) {
+          home_needed = true;
+          counted_at_home = false;
+          continue;
+        }
+        // No free, reachable way to push it: taken as one brick, and said so.
+        report.warnings.push_back(
+            "the " + target->brick.colour + " " + target->brick.size +
+            " may be two bricks and could not be pushed to tell: taken as one");
+      }
+      const Brick& b = target->brick;
+      const Eigen::Vector2d xy = b.centre_B.head<2>();
+      if ((xy - last_target).norm() < 0.01) {
+        ++attempts_here;
+      } else {
+        attempts_here = 1;
+        last_target = xy;
+      }
+      pick.colour = b.colour;
+      pick.size = b.size;
+      pick.attempts = attempts_here;
+
+      // Plan: TCP 1 mm above the top face, fingers across the brick.
+      phase_start = Clock::now();
+      motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
+      const Eigen::Vector3d grasp(target->at.x(), target->at.y(), b.centre_B.z() + 0.001);
+      pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
+      // From low over the bin (after a release) the approach must rise clear of the walls.
+      PickPlan plan =
+          PlanKitPick(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw}, &motion);
+      if (plan.ok() &&
+          !ClearsBinWalls(chain_, cell_, plan.segments.front().trajectory, kPadReach)) {
+        if (!RaiseOutOfBin(options.cobot, &report)) break;
+        plan = PlanKitPick(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw}, &motion);
+      }
+      const JointVector q_plan = backend_.arm->state().q;
+      if (options.observer != nullptr)
+        options.observer->OnPlan(q_plan, {grasp, target->yaw}, placed, motion, plan);
+      pick.phases_s["plan"] = Since(phase_start);
+      if (!plan.ok()) {
+        report.errors.push_back("cannot plan a pick of the " + b.colour + " brick at (" +
+                                std::to_string(xy.x()) + ", " + std::to_string(xy.y()) +
+                                "): " + plan.failure);
+        given_up.push_back(xy);
+        pick.outcome = "unreachable";
+        pick.cycle_s = now() - pick_start;
+        record(pick);
+        continue;
+      }
+      auto segment = [&](const char* phase) -> const JointTrajectory& {
+        for (const TrajectorySegment& s : plan.segments)
+          if (s.phase == phase) return s.trajectory;
+        throw BackendError(std::string("pick plan has no ") + phase + " move");
+      };
+      home_needed = true;
+      counted_at_home = false;
+
+      // Approach, open to the brick's width plus room for the fingers, descend, grasp.
+      double ts = now();
+      if (!Move(segment("approach"), nullptr, &report).ok()) break;
+      verify_bin(false);  // the arm is away from the bin now
+      if (std::abs(backend_.gripper->state().width - target->opening) > 0.002)
+        backend_.gripper->Move(target->opening, kOpenSpeed);
+      pick.phases_s["approach"] = now() - ts;
+      ts = now();
+      if (!Move(segment("descend"), nullptr, &report).ok()) break;
+      const bool grasped =
+          backend_.gripper->Grasp(target->width, cell_.grasp_speed, cell_.grasp_force,
+                                  cell_.epsilon_inner, cell_.epsilon_outer);
+      const double width = backend_.gripper->state().width;
+      const bool width_ok =
+          std::abs(width - target->width) <= std::max(cell_.epsilon_inner, cell_.epsilon_outer);
+      if (options.observer != nullptr) options.observer->OnGrasp(grasped, width, width_ok);
+      pick.phases_s["grasp"] = now() - ts;
+      ts = now();
+      if (!grasped || !width_ok) {
+        // A miss: open, go back up and look again.
+        backend_.gripper->Move(0.08, kOpenSpeed);
+        Move(segment("lift"), nullptr, &report);
+        pick.phases_s["lift"] = now() - ts;
+        pick.outcome = "missed";
+        if (attempts_here >= cell_.max_attempts) {
+          given_up.push_back(xy);
+          pick.outcome = "gave_up";
+          report.errors.push_back("gave up on the " + b.colour + " brick at (" +
+                                  std::to_string(xy.x()) + ", " + std::to_string(xy.y()) +
+                                  ") after " + std::to_string(attempts_here) + " attempts");
+        }
+        pick.cycle_s = now() - pick_start;
+        record(pick);
+        continue;
+      }
+      holding = Holding{*target, pick, pick_start};
+      if (!Move(segment("lift"), nullptr, &report).ok()) break;
+      pick.phases_s["lift"] = now() - ts;
+      if (!backend_.gripper->state().is_grasped) {
+        holding.reset();
+        backend_.gripper->Move(0.08, kOpenSpeed);
+        pick.outcome = "slipped";
+        pick.cycle_s = now() - pick_start;
+        record(pick);
+        continue;
+      }
+      if (!deliver(*target, segment("transfer"), pick, pick_start)) break;
+    } catch (const ConnectionLost& e) {
+      if (!Reconnect(e.what(), &report)) throw;
+      home_needed = true;
+      counted_at_home = false;
+      resume = true;
+      if (holding) {
+        holding->pick = pick;  // the phases so far
+      } else if (!pick.colour.empty() && report.picks.size() == picks_before) {
+        pick.outcome = "interrupted";
+        record(pick);
+      }
+    }
   }
 
   if (home_needed) go_home();  // stopped early: still go home
@@ -990,6 +1120,10 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     report.delivered[c] = n;
     report.errors.push_back("the kit is not verified: " + std::to_string(n) + " " + c +
                             " let go into the bin, it shows " + std::to_string(shown));
+    const int asked = order.count(c) ? order.at(c) : 0;
+    if (n > asked)  // then the bin may hold more than ordered: said as an over-fill
+      report.errors.push_back("the bin holds " + std::to_string(n) + " " + c + " (ordered " +
+                              std::to_string(asked) + "), by what was let go into it");
     if (!report.fulfilled) continue;
     report.fulfilled = false;
     report.stop_reason = report.errors.back();

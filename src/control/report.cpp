@@ -23,6 +23,7 @@ nlohmann::json ToJson(const Report& r) {
                       {"protective_stops", r.protective_stops},
                       {"pushes", r.pushes},
                       {"set_aside", r.set_aside},
+                      {"reconnects", r.reconnects},
                       {"errors", r.errors},
                       {"warnings", r.warnings},
                       {"shortfall", r.shortfall},

@@ -81,7 +81,12 @@ class FaultWitness : public DecisionObserver {
 std::optional<FaultSpec> DrawFault(const std::vector<FaultSpec>& faults, uint64_t seed) {
   if (faults.empty()) return std::nullopt;
   Rng pick(seed ^ 0xfa017ULL);
-  return faults[pick.UniformInt(0, static_cast<int>(faults.size()) - 1)];
+  FaultSpec f = faults[pick.UniformInt(0, static_cast<int>(faults.size()) - 1)];
+  // A lost link strikes in any of the first 16 moves (about three picks): on the way to a
+  // brick, with one in the fingers, over the bin. Its recovery is tested in each.
+  if ((f.kind == FaultKind::kDisconnect || f.kind == FaultKind::kTimeout) && !f.trigger_given)
+    f.trigger = pick.UniformInt(1, 16);
+  return f;
 }
 
 TrialResult RunSimTrial(const TrialSpec& spec) {

@@ -20,8 +20,9 @@ ExecutionResult Rejected(const std::string& message) {
 
 HwArm::HwArm(std::unique_ptr<JointPositionRobot> robot,
              const std::array<JointLimits, kChainDof>& limits, const FrankaConfig& config,
-             RecoveryPolicy::Logger logger)
+             RecoveryPolicy::Logger logger, RobotFactory reconnect)
     : robot_(std::move(robot)),
+      reconnect_(std::move(reconnect)),
       limits_(limits),
       config_(config),
       recovery_(config.automatic_error_recovery, std::move(logger)) {
@@ -31,6 +32,22 @@ HwArm::HwArm(std::unique_ptr<JointPositionRobot> robot,
 ArmState HwArm::state() {
   const RobotSnapshot s = robot_->ReadOnce();
   return ArmState{s.q, s.dq, s.time_s};
+}
+
+bool HwArm::Reconnect() {
+  if (!reconnect_ || !recovery_.MayReconnect("the link to the robot was lost")) return false;
+  try {
+    std::unique_ptr<JointPositionRobot> robot = reconnect_();
+    if (robot == nullptr) throw BackendError("the factory gave no robot");
+    robot->AutomaticErrorRecovery();
+    robot->ReadOnce();
+    robot_ = std::move(robot);
+    recovery_.OnReconnect(true, "");
+    return true;
+  } catch (const std::exception& e) {
+    recovery_.OnReconnect(false, e.what());
+    return false;
+  }
 }
 
 ExecutionResult HwArm::Execute(const JointTrajectory& trajectory, const ExecutionMonitor& monitor) {

@@ -7,8 +7,12 @@
 
 namespace brickkit {
 
-HwGripper::HwGripper(std::unique_ptr<GripperPort> port, const FrankaConfig& config, Logger logger)
-    : port_(std::move(port)), config_(config), logger_(std::move(logger)) {
+HwGripper::HwGripper(std::unique_ptr<GripperPort> port, const FrankaConfig& config, Logger logger,
+                     PortFactory reconnect)
+    : port_(std::move(port)),
+      reconnect_(std::move(reconnect)),
+      config_(config),
+      logger_(std::move(logger)) {
   ThrowUnless(port_ != nullptr, "hardware gripper: no hand");
 }
 
@@ -60,6 +64,21 @@ GripperState HwGripper::state() {
   s.is_grasped = r.is_grasped;
   s.time_s = r.time_s;
   return s;
+}
+
+bool HwGripper::Reconnect() {
+  if (!reconnect_) return false;
+  try {
+    std::unique_ptr<GripperPort> port = reconnect_();
+    if (port == nullptr) throw BackendError("the factory gave no hand");
+    port->ReadOnce();
+    port_ = std::move(port);
+    Log("reconnected to the hand");
+    return true;
+  } catch (const std::exception& e) {
+    Log(std::string("reconnect failed: ") + e.what());
+    return false;
+  }
 }
 
 void HwGripper::Stop() {

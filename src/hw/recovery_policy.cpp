@@ -51,4 +51,18 @@ RecoveryAction RecoveryPolicy::OnError(RobotErrorKind kind, const std::string& c
   return RecoveryAction::kRecoverAndRetry;
 }
 
+bool RecoveryPolicy::MayReconnect(const std::string& message) {
+  if (!enabled_) {
+    Log(message + "; no reconnect: automatic error recovery is disabled in the configuration");
+    return false;
+  }
+  Log(message + "; opening a new session with the robot");
+  return true;
+}
+
+void RecoveryPolicy::OnReconnect(bool ok, const std::string& message) {
+  if (ok) ++recoveries_;
+  Log(ok ? "reconnected, errors cleared" : "reconnect failed: " + message);
+}
+
 }  // namespace brickkit

@@ -96,6 +96,7 @@ class SimArm : public Arm {
   }
 
   void Stop() override { cell_.Wait(0.0); }
+  bool Reconnect() override { return true; }  // the simulated link never drops by itself
 
  private:
   SimCell& cell_;
@@ -135,6 +136,8 @@ class SimGripper : public Gripper {
     s.time_s = cell_.world_.time();
     return s;
   }
+
+  bool Reconnect() override { return true; }
 
   void Stop() override {
     grasp_.reset();

@@ -168,16 +168,21 @@ TEST(Faults, RemoveAndAddChangeTheTable) {
   }
 }
 
-TEST(Faults, DisconnectThrowsABackendErrorMidMove) {
+TEST(Faults, DisconnectLosesTheLinkUntilReconnected) {
   auto cell = HomeCell();
   FaultInjector f(*cell, ParseFault("disconnect"));
   JointVector goal = f.arm().state().q;
   goal[0] += 0.4;
   const JointTrajectory t = PlanJointMove(cell->chain(), f.arm().state().q, goal);
-  EXPECT_THROW(f.arm().Execute(t), BackendError);
+  EXPECT_THROW(f.arm().Execute(t), ConnectionLost);
   EXPECT_TRUE(f.record().injected);
+  EXPECT_THROW(f.arm().state(), ConnectionLost) << "no link until reconnected";
+  EXPECT_THROW(f.arm().Execute(t), ConnectionLost);
+  const double t_lost = cell->world().time();
+  ASSERT_TRUE(f.arm().Reconnect());
+  EXPECT_NEAR(cell->world().time() - t_lost, FaultInjector::kReconnectSeconds, 0.01);
   EXPECT_LT(f.arm().state().dq.norm(), 1e-2) << "the arm was brought to rest";
-  // Only the trigger-th move fails.
+  // Only the trigger-th move failed: the arm moves on from where it stopped.
   const JointTrajectory back = PlanJointMove(cell->chain(), f.arm().state().q, goal);
   EXPECT_TRUE(f.arm().Execute(back).ok());
 }

@@ -3,6 +3,7 @@
 // the wait time, and faults are detected.
 #include <gtest/gtest.h>
 
+#include "brickkit/errors.hpp"
 #include "brickkit/faults.hpp"
 #include "brickkit/kit_controller.hpp"
 #include "brickkit/limit_checker.hpp"
@@ -21,11 +22,12 @@ struct KitRun {
 };
 
 KitRun Kit(const std::string& scene, uint64_t seed, const Order& order,
-           const std::string& fault = "", bool cobot = false) {
+           const std::string& fault = "", bool cobot = false, int reconnect_attempts = 2) {
   const SceneSpec spec = LoadSceneSpec(SourcePath("scenes/" + scene + ".yaml"));
   CellConfig cell = LoadCellConfig(SourcePath("config/cell.yaml"));
   ApplyLayout(spec, &cell);
   cell.wait_s = 3;
+  cell.reconnect_attempts = reconnect_attempts;
   const Chain chain = Chain::FromUrdfFile(SourcePath("models/panda/panda.urdf"));
   SceneSpec world = spec;
   std::optional<FaultSpec> f;
@@ -131,6 +133,35 @@ TEST(Kitting, SlipAndDropAreDetectedAndRecovered) {
     for (const PickRecord& p : r.report.picks)
       seen = seen || p.outcome == "slipped" || p.outcome == "dropped" || p.outcome == "missed";
     EXPECT_TRUE(seen) << "the controller noticed the lost brick";
+  }
+}
+
+// A lost link at each stage of a pick: on the way down (nothing held), lifting, carrying it,
+// lowering it into the bin. The arm reconnects, rises straight up and finishes the pick it was
+// on; the kit is right and the report says it reconnected.
+TEST(Kitting, ALostLinkIsReconnectedAndThePickUnderWayFinished) {
+  const Order order = {{"red", 2}};
+  for (const char* fault : {"disconnect:2", "disconnect:3", "disconnect:4", "disconnect:5"}) {
+    SCOPED_TRACE(fault);
+    const KitRun r = Kit("demo1_simple", 25, order, fault);
+    EXPECT_TRUE(r.fault_injected);
+    EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+    EXPECT_EQ(r.bin_truth, order);
+    EXPECT_EQ(r.report.delivered, order);
+    EXPECT_EQ(r.report.reconnects, 1);
+    EXPECT_EQ(r.report.limit_violations, 0);
+    int placed = 0;
+    for (const PickRecord& p : r.report.picks) placed += p.outcome == "placed";
+    EXPECT_EQ(placed, 2) << "the brick in the fingers at the loss was placed, not picked again";
+  }
+}
+
+TEST(Kitting, ALostLinkStopsTheRunWhenReconnectingIsOff) {
+  try {
+    Kit("demo1_simple", 25, {{"red", 2}}, "disconnect:4", false, /*reconnect_attempts=*/0);
+    FAIL() << "expected the lost link to end the run";
+  } catch (const ConnectionLost& e) {
+    EXPECT_NE(std::string(e.what()).find("connection lost"), std::string::npos) << e.what();
   }
 }
 

@@ -108,5 +108,24 @@ TEST(CellConfig, StockNamesFamilySizesOrSaysWhichIsUnknown) {
   EXPECT_NE(error.find("3x3"), std::string::npos) << error;
 }
 
+TEST(CellConfig, ReconnectingIsOffUnlessTheFileSaysHowOften) {
+  EXPECT_EQ(LoadCellConfig(testing::SourcePath("config/cell.yaml")).reconnect_attempts, 2);
+  const auto dir = testing::TempDir("cell_reconnect");
+  const std::string safety =
+      "safety:\n  grasp_force_n: 20\n  max_tcp_speed: 1.7\n  cobot_tcp_speed: 0.25\n"
+      "  clearance_z: 0.2\n  hazard_height: 0.07\n  hazard_min_area: 0.0025\n";
+  std::ofstream(dir / "none.yaml") << safety;
+  EXPECT_EQ(LoadCellConfig((dir / "none.yaml").string()).reconnect_attempts, 0);
+  std::ofstream(dir / "three.yaml") << safety << "behaviour:\n  reconnect_attempts: 3\n";
+  EXPECT_EQ(LoadCellConfig((dir / "three.yaml").string()).reconnect_attempts, 3);
+  for (const char* bad : {"1.5", "11", "-1"}) {
+    std::ofstream(dir / "bad.yaml")
+        << safety << "behaviour:\n  reconnect_attempts: " << bad << "\n";
+    const std::string error = ErrorOf([&] { LoadCellConfig((dir / "bad.yaml").string()); });
+    EXPECT_NE(error.find("bad.yaml:9"), std::string::npos) << bad << ": " << error;
+    EXPECT_NE(error.find("reconnect_attempts"), std::string::npos) << bad << ": " << error;
+  }
+}
+
 }  // namespace
 }  // namespace brickkit

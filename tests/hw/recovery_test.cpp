@@ -9,6 +9,9 @@ namespace {
 
 using testing::FullSpeedMove;
 using testing::MakeSimArm;
+using testing::PandaChain;
+using testing::SimRobot;
+using testing::TestConfig;
 
 TEST(HwRecovery, PolicyRecoversOnceAfterANonCollisionError) {
   std::vector<std::string> log;
@@ -94,6 +97,63 @@ TEST(HwRecovery, ErrorMidTrajectoryRecoversButAsksForARePlan) {
   }
   EXPECT_EQ(sim->robot->recoveries(), 1);
   EXPECT_EQ(sim->robot->motions(), 1);
+}
+
+// A lost link is not a robot error to recover in place: Execute throws ConnectionLost, and
+// Reconnect opens a new session (the factory), clears the communication reflex and reads once.
+TEST(HwRecovery, LostLinkThrowsConnectionLostAndReconnectOpensANewSession) {
+  const JointTrajectory traj = FullSpeedMove();
+  std::vector<std::string> log;
+  SimRobot* current = nullptr;
+  int sessions = 0;
+  auto first = std::make_unique<SimRobot>(PandaChain().limits(), traj.positions.front());
+  first->lose_link_at = 200;
+  current = first.get();
+  HwArm arm(
+      std::move(first), PandaChain().limits(), TestConfig(),
+      [&](const std::string& line) { log.push_back(line); },
+      [&]() {
+        // The new session finds the robot where the old one left it.
+        auto robot = std::make_unique<SimRobot>(PandaChain().limits(), current->q());
+        current = robot.get();
+        ++sessions;
+        return robot;
+      });
+  EXPECT_THROW(arm.Execute(traj), ConnectionLost);
+  EXPECT_THROW(arm.state(), ConnectionLost) << "no link until reconnected";
+  const JointVector stopped_at = current->q();
+  ASSERT_TRUE(arm.Reconnect());
+  EXPECT_EQ(sessions, 1);
+  EXPECT_EQ(current->recoveries(), 1) << "the communication reflex was cleared";
+  EXPECT_LT((arm.state().q - stopped_at).norm(), 1e-12);
+  // The arm moves again, from where it stopped.
+  const JointTrajectory rest = PlanJointMove(PandaChain(), arm.state().q, traj.positions.back());
+  EXPECT_TRUE(arm.Execute(rest).ok());
+  EXPECT_NE(log.back().find("reconnected"), std::string::npos) << log.back();
+}
+
+TEST(HwRecovery, NoReconnectWithoutAFactoryOrWithRecoveryDisabled) {
+  const JointTrajectory traj = FullSpeedMove();
+  auto sim = MakeSimArm(traj.positions.front());
+  sim->robot->lose_link_at = 100;
+  EXPECT_THROW(sim->arm->Execute(traj), ConnectionLost);
+  EXPECT_FALSE(sim->arm->Reconnect()) << "this arm has no way to open a new session";
+
+  FrankaConfig off = TestConfig();
+  off.automatic_error_recovery = false;
+  std::vector<std::string> log;
+  int sessions = 0;
+  HwArm arm(
+      std::make_unique<SimRobot>(PandaChain().limits(), traj.positions.front()),
+      PandaChain().limits(), off, [&](const std::string& line) { log.push_back(line); },
+      [&]() {
+        ++sessions;
+        return std::make_unique<SimRobot>(PandaChain().limits(), traj.positions.front());
+      });
+  EXPECT_FALSE(arm.Reconnect());
+  EXPECT_EQ(sessions, 0);
+  ASSERT_FALSE(log.empty());
+  EXPECT_NE(log.back().find("disabled"), std::string::npos) << log.back();
 }
 
 }  // namespace

@@ -39,12 +39,17 @@ class SimRobot : public JointPositionRobot {
   // Which robot cycles of a motion get no callback (the command is lost).
   std::function<bool(long cycle)> drop = nullptr;
   std::vector<InjectedError> errors;
-  double lag = 0.3;  // fraction of (q_d - q) the measured joints close per cycle
+  long lose_link_at = -1;  // the cycle of a motion at which the network link drops (-1: never)
+  double lag = 0.3;        // fraction of (q_d - q) the measured joints close per cycle
   long max_cycles = 200000;
 
-  RobotSnapshot ReadOnce() override { return Snapshot(); }
+  RobotSnapshot ReadOnce() override {
+    if (link_lost_) throw ConnectionLost("sim robot: no connection");
+    return Snapshot();
+  }
 
   void Control(const Callback& callback) override {
+    if (link_lost_) throw ConnectionLost("sim robot: no connection");
     if (in_error_) throw RobotControlError(error_kind_, "robot is in reflex mode: recover first");
     ++motions_;
     guard_.Reset(q_d_);
@@ -58,6 +63,12 @@ class SimRobot : public JointPositionRobot {
           Fail(e.kind,
                std::string("injected ") + ToString(e.kind) + " at cycle " + std::to_string(cycle));
         }
+      }
+      if (cycle == lose_link_at) {  // the robot stops itself (a communication reflex)
+        link_lost_ = in_error_ = true;
+        error_kind_ = RobotErrorKind::kCommunication;
+        dq_.setZero();
+        throw ConnectionLost("sim robot: network link lost at cycle " + std::to_string(cycle));
       }
       const bool dropped = cycle > 0 && drop && drop(cycle);
       if (dropped) {
@@ -113,7 +124,7 @@ class SimRobot : public JointPositionRobot {
   ReflexGuard guard_;
   JointVector q_, q_d_, dq_ = JointVector::Zero();
   double time_s_ = 0;
-  bool in_error_ = false;
+  bool in_error_ = false, link_lost_ = false;
   RobotErrorKind error_kind_ = RobotErrorKind::kOther;
   int recoveries_ = 0, motions_ = 0;
   std::vector<Received> received_;

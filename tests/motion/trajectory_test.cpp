@@ -152,7 +152,7 @@ TEST(VerticalMove, AsFastAsTheJointsAllowNearTheBaseToo) {
   // 1.69 s for these 19 cm; the joints allow about 1.15 s).
   const LimitChecker checker(Panda().limits());
   double slowest = 0;
-  for (const Eigen::Vector2d xy : {Eigen::Vector2d(0.31, 0.21), Eigen::Vector2d(0.55, 0.09)}) {
+  for (const Eigen::Vector2d& xy : {Eigen::Vector2d(0.31, 0.21), Eigen::Vector2d(0.55, 0.09)}) {
     for (double yaw = 0; yaw < M_PI; yaw += M_PI / 8) {
       const IkResult hover = SolveTopDownIk(Panda(), Eigen::Vector3d(xy.x(), xy.y(), 0.2), yaw,
                                             JointVector(panda::kHomeQ.data()));

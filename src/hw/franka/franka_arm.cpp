@@ -48,6 +48,8 @@ LibfrankaRobot::LibfrankaRobot(const FrankaConfig& config)
 RobotSnapshot LibfrankaRobot::ReadOnce() {
   try {
     return ToSnapshot(robot_.readOnce());
+  } catch (const franka::NetworkException& e) {
+    throw ConnectionLost(std::string("franka arm: readOnce: network: ") + e.what());
   } catch (const franka::Exception& e) {
     throw BackendError(std::string("franka arm: readOnce: ") + e.what());
   }
@@ -72,7 +74,7 @@ void LibfrankaRobot::Control(const Callback& callback) {
     }
     throw RobotControlError(kind, e.what());
   } catch (const franka::NetworkException& e) {
-    throw BackendError(std::string("franka arm: network: ") + e.what());
+    throw ConnectionLost(std::string("franka arm: network: ") + e.what());
   }
 }
 
@@ -85,6 +87,7 @@ void LibfrankaRobot::AutomaticErrorRecovery() {
 }
 
 FrankaArm::FrankaArm(const FrankaConfig& config, const std::array<JointLimits, kChainDof>& limits)
-    : HwArm(std::make_unique<LibfrankaRobot>(config), limits, config) {}
+    : HwArm(std::make_unique<LibfrankaRobot>(config), limits, config, nullptr,
+            [config] { return std::make_unique<LibfrankaRobot>(config); }) {}
 
 }  // namespace brickkit

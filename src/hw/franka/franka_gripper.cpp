@@ -13,6 +13,8 @@ template <typename F>
 auto Call(const char* what, F&& f) {
   try {
     return f();
+  } catch (const franka::NetworkException& e) {
+    throw ConnectionLost(std::string("franka gripper: ") + what + ": network: " + e.what());
   } catch (const franka::Exception& e) {
     throw BackendError(std::string("franka gripper: ") + what + ": " + e.what());
   }

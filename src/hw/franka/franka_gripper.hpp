@@ -25,7 +25,8 @@ class LibfrankaHand : public GripperPort {
 class FrankaGripper : public HwGripper {
  public:
   explicit FrankaGripper(const FrankaConfig& config)
-      : HwGripper(std::make_unique<LibfrankaHand>(config.robot_ip), config) {}
+      : HwGripper(std::make_unique<LibfrankaHand>(config.robot_ip), config, nullptr,
+                  [ip = config.robot_ip] { return std::make_unique<LibfrankaHand>(ip); }) {}
 };
 
 }  // namespace brickkit
