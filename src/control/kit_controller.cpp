@@ -502,8 +502,20 @@ Order KitController::CountBin(const DetectionResult& detections) const {
     // came up with it standing on its end, say; regression 11134). Whole bricks smaller than
     // the one let go are pieces of it that perception took for bricks (a 1x4 read as two 1x2
     // end to end, regression 11010): the area rule above counts those.
+    if (!nearest) {
+      // No brick was let go here: one fell in (dropped on the way). Its pieces are weighed
+      // against the largest brick the cell holds (regression 12062: a 2x6 leaning on a wall,
+      // seen as a 1x4 and a 1x2, had counted as two).
+      double largest = 0;
+      for (const BrickSize& s : StockedSizes(cell_.stock))
+        largest = std::max(largest, s.length * s.width);
+      if (largest > 0 && g.area > kSecondBrick * largest)
+        n = std::max(2, static_cast<int>(std::lround(g.area / largest)));
+      found[g.colour] += n;
+      continue;
+    }
     const bool released_seen_whole =
-        !nearest || nearest->area <= 0 ||
+        nearest->area <= 0 ||
         std::any_of(g.whole_areas.begin(), g.whole_areas.end(),
                     [&](double a) { return std::abs(a - nearest->area) <= 0.2 * nearest->area; });
     if (g.whole > 0 && released_seen_whole) n = std::max(n, g.whole + g.pieces);

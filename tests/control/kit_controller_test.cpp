@@ -165,5 +165,19 @@ TEST(Kitting, ALostLinkStopsTheRunWhenReconnectingIsOff) {
   }
 }
 
+// Regression seed 12062: the red 2x6 falls from the fingers into the bin and leans on a wall,
+// seen there as a 1x4 and a 1x2. No brick was let go at that place, so its pieces are one
+// fallen brick (they had counted as two, and the kit stopped as over-filled).
+TEST(Kitting, ABrickThatFellIntoTheBinInPiecesCountsOnce) {
+  const Order order = {{"red", 1}, {"blue", 2}};
+  const KitRun r = Kit("regression", 12062, order);
+  bool dropped = false;
+  for (const PickRecord& p : r.report.picks) dropped = dropped || p.outcome == "dropped";
+  ASSERT_TRUE(dropped) << "the scene no longer drops the 2x6: this test needs another seed";
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.report.delivered, order);
+}
+
 }  // namespace
 }  // namespace brickkit
