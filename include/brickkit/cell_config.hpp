@@ -37,6 +37,10 @@ struct CellConfig {
   Eigen::Vector2d bin_inner_half{0.074, 0.074};                 // m
   double bin_floor_z = 0.006;                                   // m
   double bin_top_z = 0.06;                                      // m, the walls' top edge
+  // Nearer the base's axis than this (m, horizontally), a top-down pick at table height is past
+  // the Panda's joint limits (joint 4 folds to its limit). PlanPicks over 7 yaws at y = -0.2 ..
+  // 0.3: 0.27 m fails, 0.29 m passes everywhere. Pushed and set-aside bricks stay out of it.
+  double reach_min = 0.30;
   // Where the arm rests between kits: out of the overhead camera's view, so that the table
   // and the bin are seen whole (the scene's robot.q; the Panda's usual home otherwise).
   std::vector<double> home_q;

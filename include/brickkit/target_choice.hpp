@@ -39,6 +39,8 @@ bool OnItsSide(const Brick& b);
 std::vector<BrickSize> StockedSizes(const std::vector<std::string>& stock);
 // Whether (x, y) in B lies inside the cell's placement fence.
 bool InFence(const CellConfig& cell, const Eigen::Vector2d& xy);
+// In the fence and where a pick can reach (cell.reach_min from the base's axis or farther).
+bool InReach(const CellConfig& cell, const Eigen::Vector2d& xy);
 
 // Whether two touching bricks of `stock` (empty: the family) could look like `b`, so that only a
 // push tells them apart: two of one size side by side (true: push one half along the long axis)

@@ -246,6 +246,7 @@ std::optional<Eigen::Vector2d> KitController::FreeSpot(const Eigen::Vector2d& fr
   for (double x = cell_.fence_min.x() + kRoom; x <= cell_.fence_max.x() - kRoom; x += kStep)
     for (double y = cell_.fence_min.y() + kRoom; y <= cell_.fence_max.y() - kRoom; y += kStep) {
       const Eigen::Vector2d p(x, y);
+      if (!InReach(cell_, p)) continue;
       const Eigen::Vector2d d = (p - cell_.bin_centre).cwiseAbs();
       if (d.x() < cell_.bin_inner_half.x() + 0.05 && d.y() < cell_.bin_inner_half.y() + 0.05)
         continue;
@@ -352,16 +353,32 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
     // The fingers meet the blob's edge and carry it `stroke` on: past its middle, or, near the
     // fence, 12 mm (enough to set one of a pair visibly apart from the other).
     constexpr double kShortStroke = 0.012;  // m
+    // First the way that leaves the brick farther inside the fence and the reach: a push
+    // towards their edge can shove it, or a neighbour ahead of it, out (regression 12164: a
+    // 1x2 ahead of a pushed 2x6 ended 0.28 m from the base).
+    auto room = [&](const Eigen::Vector2d& p) {
+      return std::min({p.x() - cell_.fence_min.x(), cell_.fence_max.x() - p.x(),
+                       p.y() - cell_.fence_min.y(), cell_.fence_max.y() - p.y(),
+                       p.norm() - cell_.reach_min});
+    };
+    const double out = room(c + dir * extent) >= room(c - dir * extent) ? 1.0 : -1.0;
     for (const auto& [sense, stroke] :
-         {std::pair{1.0, 0.5 * extent + 0.01}, std::pair{-1.0, 0.5 * extent + 0.01},
-          std::pair{1.0, kShortStroke}, std::pair{-1.0, kShortStroke}}) {
+         {std::pair{out, 0.5 * extent + 0.01}, std::pair{-out, 0.5 * extent + 0.01},
+          std::pair{out, kShortStroke}, std::pair{-out, kShortStroke}}) {
       const Eigen::Vector2d start = c + off - sense * dir * (0.5 * extent + kLeadIn);
       const Eigen::Vector2d end = c + off + sense * dir * (stroke - 0.5 * extent);
       auto inside = [&](const Eigen::Vector2d& p) { return InFence(cell_, p) && !InBin(p); };
       // The pushed brick ends up about this far along, and must stay a candidate: its centre
-      // inside the fence with a centimetre to spare (regression 11023 pushed one out).
+      // inside the fence with a centimetre to spare (regression 11023 pushed one out), and
+      // within reach (regression 12164 pushed a blue to 0.27 m from the base).
+      // The half or end pushed (a brick of a pair) ends up `stroke` on from where it was, or
+      // up to 2 cm farther (it slides on: regression 13106).
       const Eigen::Vector2d to = c + sense * dir * stroke;
-      if (!inside(start) || !inside(end) || !inside(to + sense * dir * 0.01)) continue;
+      const Eigen::Vector2d beyond = to + sense * dir * 0.01;
+      const Eigen::Vector2d part_to = c + off + sense * dir * stroke;
+      if (!inside(start) || !inside(end) || !inside(beyond) || !InReach(cell_, beyond) ||
+          !InReach(cell_, to) || !InReach(cell_, part_to + sense * dir * 0.02))
+        continue;
       const auto at_start = HighestUnderPads(last_frame_, start, b.yaw, 0.0);
       if (at_start && *at_start > 0.002) continue;  // something where the fingers come down
       if (!RaiseOutOfBin(cobot, report))

@@ -65,6 +65,10 @@ bool InFence(const CellConfig& cell, const Eigen::Vector2d& xy) {
          (xy.array() <= cell.fence_max.array()).all();
 }
 
+bool InReach(const CellConfig& cell, const Eigen::Vector2d& xy) {
+  return InFence(cell, xy) && xy.norm() >= cell.reach_min;
+}
+
 bool TwoEndToEnd(const std::string& size, const std::vector<std::string>& stock) {
   if (size.empty()) return false;
   const BrickSize& me = BrickSizeByName(size);

@@ -179,5 +179,17 @@ TEST(Kitting, ABrickThatFellIntoTheBinInPiecesCountsOnce) {
   EXPECT_EQ(r.report.delivered, order);
 }
 
+// Regression seed 12164: a blue 2x6 with a 1x2 touching its end lies 0.3 m from the base. A
+// push towards the base shoved the 1x2 to 0.28 m, out of reach, and the kit fell short. Pushes
+// now go the way that leaves more room inside the fence and the reach.
+TEST(Kitting, APushKeepsBricksWithinReach) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Kit("regression", 12164, order);
+  EXPECT_GE(r.report.pushes, 1);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.bin_truth, order);
+  for (const PickRecord& p : r.report.picks) EXPECT_NE(p.outcome, "unreachable");
+}
+
 }  // namespace
 }  // namespace brickkit
