@@ -62,8 +62,9 @@ class KitController {
   bool PushBlob(const Brick& b, bool along, bool cobot, const std::string& why, Report* report);
   // Whether `b` could as well be two bricks the cell holds, touching, and has not been pushed
   // yet to find out: true, side by side (push one half along); false, end to end (push one end
-  // across); nullopt, it can only be itself.
-  std::optional<bool> PairProbe(const Brick& b) const;
+  // across); nullopt, it can only be itself. *push_yaw: the axis to push by (a square blob is
+  // pushed along one axis, then along the other).
+  std::optional<bool> PairProbe(const Brick& b, double* push_yaw) const;
   // How often the blob at `xy` has been pushed, following it where it went.
   int TimesPushed(const Eigen::Vector2d& xy) const;
   // Where blobs were pushed, and about where each went if it moved whole.

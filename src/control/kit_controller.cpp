@@ -314,10 +314,22 @@ bool KitController::SetAside(const DetectionResult& seen, const Order& need, boo
   return false;
 }
 
-std::optional<bool> KitController::PairProbe(const Brick& b) const {
+std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw) const {
+  *push_yaw = b.yaw;
+  const std::optional<bool> pair = MayBeAPair(b, cell_.stock);
+  if (!pair) return std::nullopt;
+  // A square blob's axes are the image's guess (a square looks the same turned by 90 deg): two
+  // 1x2 side by side may have their seam across the axis pushed along, and then both move
+  // together as if one 2x2 (regression 13189 kitted both). It is pushed once along each axis.
+  const BrickSize& size = BrickSizeByName(b.size);
+  if (std::abs(size.length - size.width) < 0.0012) {
+    const int times = TimesPushed(b.centre_B.head<2>());
+    if (times == 1) *push_yaw = b.yaw + 0.5 * M_PI;
+    return times < 2 ? pair : std::nullopt;
+  }
   for (const Eigen::Vector2d& p : Probed())
     if ((p - b.centre_B.head<2>()).norm() < 0.045) return std::nullopt;  // probed: held together
-  return MayBeAPair(b, cell_.stock);
+  return pair;
 }
 
 int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
@@ -1010,8 +1022,11 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       // Two bricks touching can look like one: two 1x4 side by side like a 2x4, a 2x4 and a 2x2
       // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
       // to be one), a pair comes apart.
-      if (const auto along = PairProbe(target->brick)) {
-        if (PushBlob(target->brick, *along, options.cobot,
+      double push_yaw = 0;
+      if (const auto along = PairProbe(target->brick, &push_yaw)) {
+        Brick pushed = target->brick;
+        pushed.yaw = push_yaw;
+        if (PushBlob(pushed, *along, options.cobot,
                      *along ? "may be two bricks side by side" : "may be two bricks end to end",
                      &report)) {
           home_needed = true;

@@ -191,5 +191,16 @@ TEST(Kitting, APushKeepsBricksWithinReach) {
   for (const PickRecord& p : r.report.picks) EXPECT_NE(p.outcome, "unreachable");
 }
 
+// Regression seed 13189: two blue 1x2 side by side look like a 2x2, and the one push along
+// the image's guess of its axis moved both together. Both were grasped as one 2x2 and the kit
+// held two blue for one ordered, reported fulfilled. A square blob is pushed along both axes.
+TEST(Kitting, ASquarePairIsProbedAlongBothAxes) {
+  const Order order = {{"red", 1}, {"blue", 1}};
+  const KitRun r = Kit("regression", 13189, order);
+  EXPECT_GE(r.report.pushes, 2);
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+}
+
 }  // namespace
 }  // namespace brickkit
