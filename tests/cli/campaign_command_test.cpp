@@ -88,6 +88,23 @@ TEST(CampaignCommand, TwelveDemo1TrialsOnTwoJobsPassTheGate) {
   EXPECT_EQ(page.find("src='http"), std::string::npos);  // self-contained
 }
 
+// The fault gate of CI: every kind of fault, each detected from the report, no wrong kit.
+TEST(CampaignCommand, EightFaultTrialsAreAllDetectedAndNoneGoesWrong) {
+  const auto dir = TempDir("campaign_faults");
+  const auto r = RunBrickkit("campaign" + kScene +
+                             " --trials 8 --seed0 3300 --jobs 2 --red 2 --blue 2"
+                             " --faults slip,drop,blackout,freeze,add,remove,disconnect --out " +
+                             dir.string());
+  ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.output;
+  const json s = ReadJson(dir / "summary.json");
+  EXPECT_EQ(s["trials"], 8);
+  EXPECT_EQ(s["faults_injected"], 8) << s.dump(2);
+  EXPECT_EQ(s["faults_undetected"], 0) << s.dump(2);
+  EXPECT_EQ(s["wrong_kits"], 0) << s.dump(2);
+  EXPECT_GE(s["fulfilled"].get<int>(), 7) << s.dump(2);
+  EXPECT_GE(s["by_fault"].size(), 4u) << "the seeds draw several kinds";
+}
+
 TEST(CampaignCommand, ShardsMergeIntoTheWholeCampaign) {
   const auto dir = TempDir("campaign_shards");
   const std::string common = "campaign" + kScene + " --trials 4 --seed0 20 --jobs 2";
@@ -145,6 +162,9 @@ TEST(CampaignSummary, FaultsAreDetectedFromTheReportOnly) {
   EXPECT_TRUE(cli::FaultDetected("blackout", {{"warnings", {"capture 1: black frame"}}}, 0, false));
   EXPECT_FALSE(cli::FaultDetected("freeze", clean, 0, false));
   EXPECT_TRUE(cli::FaultDetected("disconnect", clean, 3, false));
+  // A lost link that was reconnected is detected by the report's count, not by an exit code.
+  EXPECT_FALSE(cli::FaultDetected("disconnect", clean, 0, false));
+  EXPECT_TRUE(cli::FaultDetected("timeout", {{"reconnects", 1}}, 0, false));
   EXPECT_FALSE(cli::FaultDetected("remove", clean, 0, true));
   // remove: a pick placed from where the brick was taken is a brick counted that was not there.
   FaultRecord removed;
