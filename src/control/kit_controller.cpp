@@ -506,14 +506,35 @@ Order KitController::CountBin(const DetectionResult& detections) const {
   // Less than this (m^2) is not a brick: a few pixels of a shadow tinted a brick's colour. The
   // smallest face of the family (a 1x2's end, 7.8 x 9.6 mm) shows more than twice as much.
   constexpr double kNotABrick = 0.3e-4;
+  // Each brick let go is matched to one group at most, and each group to one brick, nearest
+  // pairs first: a brick that slid from its slot towards a neighbour's is not taken for that
+  // neighbour (regression 14186: a 2x6 ended 4 cm from a 2x3's slot and counted as two 2x3).
+  constexpr double kMatch = 0.055;  // m, under the slots' 5.7 cm spacing
+  std::map<int, const Released*> match;
+  {
+    struct Candidate {
+      double distance;
+      int group;
+      const Released* released;
+    };
+    std::vector<Candidate> candidates;
+    for (const auto& [id, g] : groups)
+      for (const Released& r : released_)
+        if (g.area >= kNotABrick && r.colour == g.colour && (r.slot - g.xy).norm() < kMatch)
+          candidates.push_back({(r.slot - g.xy).norm(), id, &r});
+    std::sort(candidates.begin(), candidates.end(),
+              [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
+    std::vector<const Released*> used;
+    for (const Candidate& c : candidates)
+      if (!match.count(c.group) && std::find(used.begin(), used.end(), c.released) == used.end()) {
+        match[c.group] = c.released;
+        used.push_back(c.released);
+      }
+  }
   for (const auto& [id, g] : groups) {
     if (g.area < kNotABrick) continue;
     int n = 1;
-    const Released* nearest = nullptr;
-    for (const Released& r : released_)
-      if (r.colour == g.colour && (r.slot - g.xy).norm() < 0.04 &&
-          (!nearest || (r.slot - g.xy).norm() < (nearest->slot - g.xy).norm()))
-        nearest = &r;
+    const Released* nearest = match.count(id) ? match.at(id) : nullptr;
     // A narrow brick (1x4, 1x2) can land on its side, showing more than its top (and, near the
     // bin's walls, some of a side face in perspective): that is one brick, not two.
     constexpr double kSecondBrickOverSide = 1.25;

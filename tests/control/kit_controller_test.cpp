@@ -202,5 +202,16 @@ TEST(Kitting, ASquarePairIsProbedAlongBothAxes) {
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
 }
 
+// Regression seed 14186: the red 2x6 slid 5 cm from its slot, to 4 cm from the 2x3's, and was
+// weighed against the 2x3 as two of them: a right kit stopped as over-filled. Bricks let go are
+// matched to what the bin shows one to one, nearest first.
+TEST(Kitting, ABrickThatSlidFromItsSlotIsNotTakenForItsNeighbour) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Kit("regression", 14186, order);
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.report.delivered, order);
+}
+
 }  // namespace
 }  // namespace brickkit
