@@ -114,6 +114,7 @@ class KitController {
   std::optional<JointVector> over_bin_q_;   // the arm after its last release, over the bin
   std::vector<Eigen::Vector2d> pushed_;     // where blobs were pushed this run
   std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
+  std::vector<std::string> pushed_size_;    // the size it was seen as
   std::vector<int> push_count_;             // how often that blob had been pushed, this one too
   Frame last_frame_;
   int frame_index_ = 0;

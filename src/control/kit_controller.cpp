@@ -327,9 +327,15 @@ std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw) c
     if (times == 1) *push_yaw = b.yaw + 0.5 * M_PI;
     return times < 2 ? pair : std::nullopt;
   }
-  for (const Eigen::Vector2d& p : Probed())
-    if ((p - b.centre_B.head<2>()).norm() < 0.045) return std::nullopt;  // probed: held together
-  return pair;
+  // Probed here as this size and it held together: one brick. Seen as another size since (a
+  // 2x2 pushed against a 1x2 now looks like a 2x3; regression 14033 took both as one), it is
+  // probed again, up to twice in all.
+  const Eigen::Vector2d xy = b.centre_B.head<2>();
+  for (size_t i = 0; i < pushed_.size(); ++i)
+    if (((pushed_[i] - xy).norm() < 0.045 || (pushed_to_[i] - xy).norm() < 0.045) &&
+        pushed_size_[i] == b.size)
+      return std::nullopt;
+  return TimesPushed(xy) < 2 ? pair : std::nullopt;
 }
 
 int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
@@ -431,6 +437,7 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
       push_count_.push_back(TimesPushed(c) + 1);
       pushed_.push_back(c);
       pushed_to_.push_back(to);
+      pushed_size_.push_back(b.size);
       ++report->pushes;
       if (progress_ != nullptr) {
         std::ostringstream line;
@@ -656,6 +663,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   released_.clear();
   pushed_.clear();
   pushed_to_.clear();
+  pushed_size_.clear();
   push_count_.clear();
   over_bin_q_.reset();
   progress_ = options.progress;

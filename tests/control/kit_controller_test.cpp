@@ -213,5 +213,16 @@ TEST(Kitting, ABrickThatSlidFromItsSlotIsNotTakenForItsNeighbour) {
   EXPECT_EQ(r.report.delivered, order);
 }
 
+// Regression seed 14033: the push that probed a red "2x2" left it against a 1x2, seen as a
+// 2x3; the probe had been done here, so the 2x3 was taken as one brick and two reds came up as
+// one. A blob seen as another size than when it was probed is probed again.
+TEST(Kitting, ABlobSeenAsAnotherSizeAfterItsProbeIsProbedAgain) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Kit("regression", 14033, order);
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.report.delivered, order);
+}
+
 }  // namespace
 }  // namespace brickkit
