@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "perception/small_morph.hpp"
+
 namespace brickkit::perception {
 
 namespace {
@@ -63,11 +65,10 @@ std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, doub
   const double side = std::sqrt(std::max(1.0, double(cv::countNonZero(blob))));
   Luminance(bgr, b.lum);
   const int k = std::clamp(static_cast<int>(side * 0.06) | 1, 5, 11);
-  cv::morphologyEx(b.lum, b.blackhat, cv::MORPH_BLACKHAT,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k}));
+  BlackHat(b.lum, b.blackhat, RowKernel::Ellipse(k));
   const double mean_lum = cv::mean(b.lum, blob)[0];
   cv::threshold(b.blackhat, b.core, std::max(10.0, 0.14 * mean_lum), 255, cv::THRESH_BINARY);
-  cv::erode(blob, b.part, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+  Erode(blob, b.part, RowKernel::Rect(7, 7));
   cv::bitwise_and(b.core, b.part, b.core);
   // A seam between bricks runs along a whole brick side; arcs of stud rims are shorter than
   // a stud. Without a camera the brick size is unknown: take a share of the blob's width.
@@ -82,7 +83,7 @@ std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, doub
   if (lines.empty()) return {};
   // A seam crosses its part from boundary to boundary: follow each segment's line through the
   // blob and keep the line whose chord is most covered by seam pixels.
-  cv::dilate(b.core, b.core, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  Dilate(b.core, b.core, RowKernel::Rect(3, 3));
   double best_cover = 0.6;
   cv::Point2f best_p, best_q;
   for (const cv::Vec4i& l : lines) {

@@ -1,6 +1,7 @@
 #include "perception/geometry.hpp"
 
 #include "perception/colour_lut.hpp"
+#include "perception/small_morph.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -62,9 +63,8 @@ cv::RotatedRect SoftRect(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect
                          const uint8_t* opponent, const uint8_t* labels,
                          const cv::RotatedRect& fallback) {
   cv::Mat inner, outer;
-  const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  cv::erode(part, inner, k3);
-  cv::dilate(part, outer, k3);
+  Erode(part, inner, RowKernel::Rect(3, 3));
+  Dilate(part, outer, RowKernel::Rect(3, 3));
   int hist[256] = {};
   int n_inner = 0;
   for (int y = 0; y < part.rows; ++y) {

@@ -10,6 +10,7 @@
 #include "perception/cluster_fit.hpp"
 #include "perception/colour_lut.hpp"
 #include "perception/geometry.hpp"
+#include "perception/small_morph.hpp"
 
 namespace brickkit {
 
@@ -284,8 +285,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
       cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, cv::FILLED);
       cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, 2 * f + 1);
       cv::bitwise_and(ws.fine_mask, ws.gate, ws.fine_mask);
-      cv::morphologyEx(ws.fine_mask, ws.fine_mask, cv::MORPH_OPEN,
-                       cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+      perception::Open(ws.fine_mask, ws.fine_mask, perception::RowKernel::Rect(3, 3));
       cv::findContours(ws.fine_mask, ws.fine_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
       for (size_t fi = 0; fi < ws.fine_contours.size(); ++fi) {
         const double area = cv::contourArea(ws.fine_contours[fi]);
