@@ -65,14 +65,27 @@ std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, doub
   const double side = std::sqrt(std::max(1.0, double(cv::countNonZero(blob))));
   Luminance(bgr, b.lum);
   const int k = std::clamp(static_cast<int>(side * 0.06) | 1, 5, 11);
-  BlackHat(b.lum, b.blackhat, RowKernel::Ellipse(k));
   const double mean_lum = cv::mean(b.lum, blob)[0];
-  cv::threshold(b.blackhat, b.core, std::max(10.0, 0.14 * mean_lum), 255, cv::THRESH_BINARY);
+  const double seam_depth = std::max(10.0, 0.14 * mean_lum);
   Erode(blob, b.part, RowKernel::Rect(7, 7));
+  // Seam pixels lie in the 7 x 7 erosion, and the closing at a pixel is at most the brightest
+  // pixel of the kernel's k x k square around it. Without an eroded pixel that much darker
+  // than the brightest of those squares, no pixel passes the black-hat's threshold and there
+  // is no seam: the filter is not run (a blob of one flat colour with anti-aliased edges).
+  if (cv::countNonZero(b.part) == 0) return {};
+  Dilate(b.part, b.core, RowKernel::Rect(k, k));
+  double brightest = 0, darkest_inner = 255;
+  cv::minMaxLoc(b.lum, nullptr, &brightest, nullptr, nullptr, b.core);
+  cv::minMaxLoc(b.lum, &darkest_inner, nullptr, nullptr, nullptr, b.part);
+  if (darkest_inner >= brightest - seam_depth) return {};
+  BlackHat(b.lum, b.blackhat, RowKernel::Ellipse(k));
+  cv::threshold(b.blackhat, b.core, seam_depth, 255, cv::THRESH_BINARY);
   cv::bitwise_and(b.core, b.part, b.core);
   // A seam between bricks runs along a whole brick side; arcs of stud rims are shorter than
   // a stud. Without a camera the brick size is unknown: take a share of the blob's width.
   double min_seam = std::max(8.0, 0.45 * std::sqrt(min_part_area * 2.0));
+  // Hough's threshold below is at least 0.7 of this min_seam: fewer seam pixels, no line.
+  if (cv::countNonZero(b.core) < static_cast<int>(0.7 * min_seam)) return {};
   if (cv::findContours(blob, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE),
       !b.contours.empty()) {
     const cv::RotatedRect r = cv::minAreaRect(b.contours[0]);

@@ -282,8 +282,10 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
         p = cv::Point(result.crop.x + f * p.x + f / 2 - box.x,
                       result.crop.y + f * p.y + f / 2 - box.y);
       }
+      // The coarse blob and a margin of f pixels around it: a square's margin, not the disc's
+      // of an outline drawn 2f + 1 thick, which took 6% of a pixel-mode frame (callgrind).
       cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, cv::FILLED);
-      cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, 2 * f + 1);
+      perception::Dilate(ws.gate, ws.gate, perception::RowKernel::Rect(2 * f + 1, 2 * f + 1));
       cv::bitwise_and(ws.fine_mask, ws.gate, ws.fine_mask);
       perception::Open(ws.fine_mask, ws.fine_mask, perception::RowKernel::Rect(3, 3));
       cv::findContours(ws.fine_mask, ws.fine_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
