@@ -70,6 +70,33 @@ size_t HashClasses(const std::vector<ColourClass>& classes) {
 
 }  // namespace
 
+namespace {
+
+// The classes' tests in the form the table build evaluates for every cell: cosines instead of
+// angles (no atan2 or acos per cell), the same decisions as Classify.
+struct FastClass {
+  double cos_min_chroma, cos_dark_min_chroma, cos_core_min_chroma, cos_hue_tolerance;
+  double ref_x, ref_y;  // unit vector of the reference hue in the opponent plane
+  double min_value, dark_value;
+};
+
+std::vector<FastClass> FastClasses(const std::vector<ColourClass>& classes,
+                                   const std::vector<double>& ref_hues) {
+  const double rad = M_PI / 180.0;
+  std::vector<FastClass> out;
+  for (size_t i = 0; i < classes.size(); ++i) {
+    const ColourClass& c = classes[i];
+    out.push_back({std::cos(c.min_chroma_deg * rad), std::cos(c.dark_min_chroma_deg * rad),
+                   std::cos(c.core_min_chroma_deg * rad),
+                   std::cos(std::min(180.0, c.hue_tolerance_deg) * rad),
+                   std::cos(ref_hues[i] * rad), std::sin(ref_hues[i] * rad), c.min_value,
+                   c.dark_value});
+  }
+  return out;
+}
+
+}  // namespace
+
 void ColourLut::Build(const std::vector<ColourClass>& classes,
                       const std::array<float, 3>& gains_rgb) {
   const size_t hash = HashClasses(classes);
@@ -78,7 +105,7 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
   opponent_.assign(size_t{1} << (3 * kBits), 0);
   core_.assign(size_t{1} << (3 * kBits), 0);
   const double step = 256.0 / kLevels;
-  const std::vector<double> ref_hues = RefHues(classes);
+  const std::vector<FastClass> fast = FastClasses(classes, RefHues(classes));
   for (int qb = 0; qb < kLevels; ++qb) {
     for (int qg = 0; qg < kLevels; ++qg) {
       for (int qr = 0; qr < kLevels; ++qr) {
@@ -88,12 +115,29 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
         const double g = std::min(1.0, (qg + 0.5) * step / 255.0 * gains_rgb[1]);
         const double b = std::min(1.0, (qb + 0.5) * step / 255.0 * gains_rgb[2]);
         const int index = (qb << (2 * kBits)) | (qg << kBits) | qr;
-        const int label = Classify(classes, ref_hues, r, g, b);
-        table_[index] = static_cast<uint8_t>(label);
-        core_[index] =
-            label > 0 && ToHueChroma(r, g, b).chroma_deg >= classes[label - 1].core_min_chroma_deg;
+        // As ToHueChroma: the opponent components and the cosine of the angle to grey.
         const double x = r - 0.5 * (g + b), y = (std::sqrt(3.0) / 2.0) * (g - b);
-        opponent_[index] = static_cast<uint8_t>(std::min(255.0, 255.0 * std::hypot(x, y) + 0.5));
+        const double opponent = std::hypot(x, y);
+        const double norm = std::sqrt(r * r + g * g + b * b);
+        const double value = std::max({r, g, b});
+        const double cos_grey = std::clamp((r + g + b) / (std::sqrt(3.0) * norm), -1.0, 1.0);
+        // The hue's unit vector; a grey has hue 0 (atan2(0, 0)).
+        const double ux = opponent > 0 ? x / opponent : 1.0, uy = opponent > 0 ? y / opponent : 0.0;
+        int label = 0;
+        double best_cos = -2;
+        for (size_t i = 0; i < fast.size(); ++i) {
+          const FastClass& c = fast[i];
+          if (value < c.min_value || cos_grey > c.cos_min_chroma) continue;
+          if (value < c.dark_value && cos_grey > c.cos_dark_min_chroma) continue;
+          const double cos_hue = ux * c.ref_x + uy * c.ref_y;
+          if (cos_hue >= c.cos_hue_tolerance && cos_hue > best_cos) {
+            best_cos = cos_hue;
+            label = static_cast<int>(i) + 1;
+          }
+        }
+        table_[index] = static_cast<uint8_t>(label);
+        core_[index] = label > 0 && cos_grey <= fast[label - 1].cos_core_min_chroma;
+        opponent_[index] = static_cast<uint8_t>(std::min(255.0, 255.0 * opponent + 0.5));
       }
     }
   }

@@ -1,0 +1,55 @@
+// The colour table against the per-colour classification it tabulates: every cell of the
+// table, for the default classes, a class with a dark threshold and a core, and a set of
+// white-balance gains, holds what ClassifyRgb and ToHueChroma say of the cell's centre.
+#include "perception/colour_lut.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+namespace brickkit::perception {
+namespace {
+
+TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
+  std::vector<ColourClass> classes = DefaultPerceptionConfig().colours;
+  ColourClass green;
+  green.name = "green";
+  green.rgb = {0.1, 0.8, 0.2};
+  green.hue_tolerance_deg = 25;
+  green.min_chroma_deg = 8;
+  green.dark_value = 0.6;
+  green.dark_min_chroma_deg = 20;
+  green.core_min_chroma_deg = 18;
+  classes.push_back(green);
+  const std::vector<std::array<float, 3>> gains = {
+      {1, 1, 1}, {1.25f, 1.0f, 1.5f}, {2.0f, 1.03125f, 1.0f}, {1.0f, 3.5f, 1.21875f}};
+  const double step = 256.0 / ColourLut::kLevels;
+  for (const auto& g : gains) {
+    ColourLut lut;
+    lut.Build(classes, g);
+    int wrong_label = 0, wrong_core = 0, labelled = 0;
+    for (int qb = 0; qb < ColourLut::kLevels; ++qb) {
+      for (int qg = 0; qg < ColourLut::kLevels; ++qg) {
+        for (int qr = 0; qr < ColourLut::kLevels; ++qr) {
+          const double r = std::min(1.0, (qr + 0.5) * step / 255.0 * g[0]);
+          const double gg = std::min(1.0, (qg + 0.5) * step / 255.0 * g[1]);
+          const double b = std::min(1.0, (qb + 0.5) * step / 255.0 * g[2]);
+          const int index =
+              ColourLut::Index(uint8_t(qb * step), uint8_t(qg * step), uint8_t(qr * step));
+          const int want = ClassifyRgb(classes, r, gg, b);
+          const bool core =
+              want > 0 && ToHueChroma(r, gg, b).chroma_deg >= classes[want - 1].core_min_chroma_deg;
+          wrong_label += lut.data()[index] != want;
+          wrong_core += lut.core()[index] != core;
+          labelled += want > 0;
+        }
+      }
+    }
+    EXPECT_EQ(wrong_label, 0) << "gains " << g[0] << " " << g[1] << " " << g[2];
+    EXPECT_EQ(wrong_core, 0) << "gains " << g[0] << " " << g[1] << " " << g[2];
+    EXPECT_GT(labelled, 500);  // the classes do take colours
+  }
+}
+
+}  // namespace
+}  // namespace brickkit::perception
