@@ -366,7 +366,13 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
     const Eigen::Vector2d dir = side_by_side ? a : n;
     // The closed fingers are a block 20 mm across the brick's axis and 18 mm along it. Along:
     // the block's edge just past the middle (the seam of a pair), so only one half is pushed.
-    const Eigen::Vector2d off = side_by_side ? n * 0.0105 : a * (0.25 * b.length);
+    // Across: the block overhangs one end and meets only its last 7 mm, less than the shortest
+    // brick (a 1x2 is 7.8 mm wide), so it pushes one brick of an end-to-end pair whichever end
+    // the short one is at (regression 15116: a 2x2 and a 1x2 seen as a 2x3, pushed across the
+    // seam, moved together and were kitted as one blue).
+    constexpr double kEndContact = 0.007;  // m
+    const Eigen::Vector2d off =
+        side_by_side ? n * 0.0105 : a * (0.5 * b.length - kEndContact + 0.009);
     const double extent = side_by_side ? b.length : b.width;
     // The fingers meet the blob's edge and carry it `stroke` on: past its middle, or, near the
     // fence, 12 mm (enough to set one of a pair visibly apart from the other).

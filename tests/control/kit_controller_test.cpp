@@ -165,15 +165,18 @@ TEST(Kitting, ALostLinkStopsTheRunWhenReconnectingIsOff) {
   }
 }
 
-// Regression seed 12062: the red 2x6 falls from the fingers into the bin and leans on a wall,
-// seen there as a 1x4 and a 1x2. No brick was let go at that place, so its pieces are one
-// fallen brick (they had counted as two, and the kit stopped as over-filled).
-TEST(Kitting, ABrickThatFellIntoTheBinInPiecesCountsOnce) {
+// A brick that falls from the fingers late in the transfer lands in the bin, away from every
+// slot. Its pieces are one fallen brick, weighed against the largest stocked brick (regression
+// 12062 had a 2x6 leaning on a wall, seen as a 1x4 and a 1x2, counted as two). That seed no
+// longer drops its 2x6 since pushes changed; here the drop is injected late in the transfer.
+TEST(Kitting, ABrickThatFellIntoTheBinCountsOnce) {
   const Order order = {{"red", 1}, {"blue", 2}};
-  const KitRun r = Kit("regression", 12062, order);
-  bool dropped = false;
-  for (const PickRecord& p : r.report.picks) dropped = dropped || p.outcome == "dropped";
-  ASSERT_TRUE(dropped) << "the scene no longer drops the 2x6: this test needs another seed";
+  const KitRun r = Kit("regression", 12062, order, "drop:5");
+  EXPECT_TRUE(r.fault_injected);
+  bool counted = false;
+  for (const std::string& w : r.report.warnings)
+    counted = counted || w.find("fell from the fingers is in the bin") != std::string::npos;
+  ASSERT_TRUE(counted) << "the dropped brick no longer falls into the bin: pick another case";
   EXPECT_EQ(r.bin_truth, order);
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
   EXPECT_EQ(r.report.delivered, order);
@@ -222,6 +225,17 @@ TEST(Kitting, ABlobSeenAsAnotherSizeAfterItsProbeIsProbedAgain) {
   EXPECT_EQ(r.bin_truth, order);
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
   EXPECT_EQ(r.report.delivered, order);
+}
+
+// Regression seed 15116: a blue 2x2 and 1x2 end to end look like a 2x3. The probe pushed the
+// end a quarter of the length in, across the seam, so both moved, and both went into the bin
+// as one. The probe now meets only the last 7 mm of one end.
+TEST(Kitting, AnEndToEndProbeMovesOnlyOneBrickOfAPair) {
+  const Order order = {{"red", 2}, {"blue", 1}};
+  const KitRun r = Kit("regression", 15116, order);
+  EXPECT_GE(r.report.pushes, 1);
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
 }
 
 }  // namespace
