@@ -69,6 +69,33 @@ TEST(FrankaGrasp, GripperSemanticsOverSimulatedHand) {
   EXPECT_NEAR(rig->gripper->state().width, 0.08, 1e-12);
 }
 
+// A new session with the hand (after its link dropped) replaces the port; a hand that cannot
+// open one says so.
+TEST(FrankaGrasp, ReconnectOpensANewSessionWithTheHand) {
+  auto rig = MakeHand();
+  EXPECT_FALSE(rig->gripper->Reconnect()) << "no factory: no way to reconnect";
+  std::vector<std::string> log;
+  testing::SimHand* current = nullptr;
+  bool factory_fails = false;
+  HwGripper gripper(
+      std::make_unique<testing::SimHand>(), testing::TestConfig(),
+      [&](const std::string& l) { log.push_back(l); },
+      [&]() -> std::unique_ptr<GripperPort> {
+        if (factory_fails) throw BackendError("franka gripper: network: no route to host");
+        auto hand = std::make_unique<testing::SimHand>();
+        hand->object_width = 0.0159;  // it still holds the brick
+        current = hand.get();
+        return hand;
+      });
+  ASSERT_TRUE(gripper.Reconnect());
+  ASSERT_NE(current, nullptr);
+  EXPECT_TRUE(gripper.Grasp(kBrick2x4Width, 0.1, 20, 0.005, 0.005)) << "the new session is used";
+  EXPECT_NE(log.back().find("reconnected"), std::string::npos) << log.back();
+  factory_fails = true;
+  EXPECT_FALSE(gripper.Reconnect());
+  EXPECT_NE(log.back().find("no route to host"), std::string::npos) << log.back();
+}
+
 TEST(FrankaGrasp, HandVerdictThatDisagreesWithTheRuleIsLogged) {
   auto rig = MakeHand();
   rig->hand->object_width = 0.0159;
