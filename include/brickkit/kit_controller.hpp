@@ -87,7 +87,10 @@ class KitController {
   // (said in the report's warnings); false if they never did or reconnecting is off.
   bool Reconnect(const std::string& why, Report* report);
 
-  Order CountBin(const DetectionResult& detections) const;
+  // What the bin holds, by colour, from `detections`; what was left out of the count as not
+  // bricks is added to *left_out (once each).
+  Order CountBin(const DetectionResult& detections,
+                 std::vector<std::string>* left_out = nullptr) const;
   JointVector Home() const;
   ExecutionResult Move(const JointTrajectory& t, const ExecutionMonitor& monitor, Report* report);
 

@@ -458,7 +458,8 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
   return false;
 }
 
-Order KitController::CountBin(const DetectionResult& detections) const {
+Order KitController::CountBin(const DetectionResult& detections,
+                              std::vector<std::string>* left_out) const {
   // Only released bricks are in the bin, each let go low over its own slot (slots are >= 5.7
   // cm apart). Every blob of a brick colour there is part of one: a detection, or a blob that
   // perception did not report as a brick (one on its side or tilted looks too small or too
@@ -476,11 +477,28 @@ Order KitController::CountBin(const DetectionResult& detections) const {
   for (const Brick& b : detections.bricks)
     if (b.has_pose && InBin(b.centre_B.head<2>()))
       blobs.push_back({b.colour, b.centre_B.head<2>(), b.length * b.width, MeasuredAsOneBrick(b)});
+  // A region of a brick colour four times the largest brick is not bricks in their slots: part
+  // of the bin's own surface in a coloured light (regression 17119: 79 cm^2 of "blue" along a
+  // wall counted as ten bricks). It is left out, and said so.
+  double largest_brick = 0;
+  for (const BrickSize& s : StockedSizes(cell_.stock))
+    largest_brick = std::max(largest_brick, s.length * s.width);
   for (const Rejection& r : detections.rejected) {
     const auto p = cam.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
     if (!p || !InBin(p->head<2>())) continue;
     const double d = (cam.X_BC.inverse() * *p).z();  // a pixel there is d/fx wide
-    blobs.push_back({r.colour, p->head<2>(), r.area_px * (d / cam.fx) * (d / cam.fy)});
+    const double area = r.area_px * (d / cam.fx) * (d / cam.fy);
+    if (area > 4 * largest_brick) {
+      if (left_out != nullptr) {
+        std::ostringstream note;
+        note << "a " << r.colour << " region of " << std::lround(area * 1e4)
+             << " cm^2 in the bin is not bricks (four times the largest): not counted";
+        if (std::find(left_out->begin(), left_out->end(), note.str()) == left_out->end())
+          left_out->push_back(note.str());
+      }
+      continue;
+    }
+    blobs.push_back({r.colour, p->head<2>(), area});
   }
   // Single-link groups per colour: a blob joins every group it is near (merging them).
   std::vector<int> group(blobs.size());
@@ -720,7 +738,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   // releases pending until a later look.
   auto verify_bin = [&](bool final) {
     if (pending.empty() && dropped_near_bin.empty() && !final) return;
-    const Order counted = CountBin(Perceive(options, final ? "bin_final" : "bin"));
+    const Order counted =
+        CountBin(Perceive(options, final ? "bin_final" : "bin"), &report.warnings);
     if (options.observer != nullptr) options.observer->OnBinCount(final, counted);
     // A brick dropped on the way may have fallen into the bin: one more of its colour than
     // expected is that brick, part of the kit.

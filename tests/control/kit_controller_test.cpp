@@ -238,5 +238,19 @@ TEST(Kitting, AnEndToEndProbeMovesOnlyOneBrickOfAPair) {
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
 }
 
+// Regression seed 17119: under a warm light, 79 cm^2 of the bin along a wall is segmented as
+// blue and was counted as ten blue bricks, stopping a right kit. A region four times the
+// largest brick is left out of the count, with a warning.
+TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
+  const Order order = {{"red", 1}, {"blue", 2}};
+  const KitRun r = Kit("regression", 17119, order);
+  bool said = false;
+  for (const std::string& w : r.report.warnings)
+    said = said || w.find("in the bin is not bricks") != std::string::npos;
+  EXPECT_TRUE(said) << "the scene no longer shows the region: this test needs another seed";
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+}
+
 }  // namespace
 }  // namespace brickkit
