@@ -52,6 +52,20 @@ KitRun Kit(const std::string& scene, uint64_t seed, const Order& order,
   return r;
 }
 
+// A right kit: the bin holds exactly the order, and the report says so.
+void ExpectRightKit(const KitRun& r, const Order& order) {
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.report.delivered, order);
+}
+
+// Whether the report's warnings say `text` somewhere.
+bool Warned(const Report& report, const std::string& text) {
+  for (const std::string& w : report.warnings)
+    if (w.find(text) != std::string::npos) return true;
+  return false;
+}
+
 TEST(Kitting, Demo1SimpleFulfilsTheOrder) {
   const Order order = {{"red", 2}, {"blue", 2}};
   const KitRun r = Kit("demo1_simple", 21, order);
@@ -173,13 +187,9 @@ TEST(Kitting, ABrickThatFellIntoTheBinCountsOnce) {
   const Order order = {{"red", 1}, {"blue", 2}};
   const KitRun r = Kit("regression", 12062, order, "drop:5");
   EXPECT_TRUE(r.fault_injected);
-  bool counted = false;
-  for (const std::string& w : r.report.warnings)
-    counted = counted || w.find("fell from the fingers is in the bin") != std::string::npos;
-  ASSERT_TRUE(counted) << "the dropped brick no longer falls into the bin: pick another case";
-  EXPECT_EQ(r.bin_truth, order);
-  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
-  EXPECT_EQ(r.report.delivered, order);
+  ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
+      << "the dropped brick no longer falls into the bin: pick another case";
+  ExpectRightKit(r, order);
 }
 
 // Regression seed 12164: a blue 2x6 with a 1x2 touching its end lies 0.3 m from the base. A
@@ -201,8 +211,7 @@ TEST(Kitting, ASquarePairIsProbedAlongBothAxes) {
   const Order order = {{"red", 1}, {"blue", 1}};
   const KitRun r = Kit("regression", 13189, order);
   EXPECT_GE(r.report.pushes, 2);
-  EXPECT_EQ(r.bin_truth, order);
-  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  ExpectRightKit(r, order);
 }
 
 // Regression seed 14186: the red 2x6 slid 5 cm from its slot, to 4 cm from the 2x3's, and was
@@ -211,9 +220,7 @@ TEST(Kitting, ASquarePairIsProbedAlongBothAxes) {
 TEST(Kitting, ABrickThatSlidFromItsSlotIsNotTakenForItsNeighbour) {
   const Order order = {{"red", 2}, {"blue", 2}};
   const KitRun r = Kit("regression", 14186, order);
-  EXPECT_EQ(r.bin_truth, order);
-  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
-  EXPECT_EQ(r.report.delivered, order);
+  ExpectRightKit(r, order);
 }
 
 // Regression seed 14033: the push that probed a red "2x2" left it against a 1x2, seen as a
@@ -222,9 +229,7 @@ TEST(Kitting, ABrickThatSlidFromItsSlotIsNotTakenForItsNeighbour) {
 TEST(Kitting, ABlobSeenAsAnotherSizeAfterItsProbeIsProbedAgain) {
   const Order order = {{"red", 2}, {"blue", 2}};
   const KitRun r = Kit("regression", 14033, order);
-  EXPECT_EQ(r.bin_truth, order);
-  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
-  EXPECT_EQ(r.report.delivered, order);
+  ExpectRightKit(r, order);
 }
 
 // Regression seed 15116: a blue 2x2 and 1x2 end to end look like a 2x3. The probe pushed the
@@ -234,8 +239,7 @@ TEST(Kitting, AnEndToEndProbeMovesOnlyOneBrickOfAPair) {
   const Order order = {{"red", 2}, {"blue", 1}};
   const KitRun r = Kit("regression", 15116, order);
   EXPECT_GE(r.report.pushes, 1);
-  EXPECT_EQ(r.bin_truth, order);
-  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  ExpectRightKit(r, order);
 }
 
 // Regression seed 17119: under a warm light, 79 cm^2 of the bin along a wall is segmented as
@@ -244,12 +248,9 @@ TEST(Kitting, AnEndToEndProbeMovesOnlyOneBrickOfAPair) {
 TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
   const Order order = {{"red", 1}, {"blue", 2}};
   const KitRun r = Kit("regression", 17119, order);
-  bool said = false;
-  for (const std::string& w : r.report.warnings)
-    said = said || w.find("in the bin is not bricks") != std::string::npos;
-  EXPECT_TRUE(said) << "the scene no longer shows the region: this test needs another seed";
-  EXPECT_EQ(r.bin_truth, order);
-  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_TRUE(Warned(r.report, "in the bin is not bricks"))
+      << "the scene no longer shows the region: this test needs another seed";
+  ExpectRightKit(r, order);
 }
 
 }  // namespace
