@@ -587,11 +587,8 @@ Order KitController::CountBin(const DetectionResult& detections,
       // No brick was let go here: one fell in (dropped on the way). Its pieces are weighed
       // against the largest brick the cell holds (regression 12062: a 2x6 leaning on a wall,
       // seen as a 1x4 and a 1x2, had counted as two).
-      double largest = 0;
-      for (const BrickSize& s : StockedSizes(cell_.stock))
-        largest = std::max(largest, s.length * s.width);
-      if (largest > 0 && g.area > kSecondBrick * largest)
-        n = std::max(2, static_cast<int>(std::lround(g.area / largest)));
+      if (largest_brick > 0 && g.area > kSecondBrick * largest_brick)
+        n = std::max(2, static_cast<int>(std::lround(g.area / largest_brick)));
       found[g.colour] += n;
       continue;
     }
