@@ -153,6 +153,180 @@ double EdgeAxisDeg(const std::vector<cv::Point>& contour, const cv::RotatedRect&
   return (a + correction) * 180.0 / M_PI;
 }
 
+// Refines a brick's rectangle (image pixels) by fitting its outline to the part's pixels.
+// The blob is the top face and the side faces turned to the camera: the top face swept
+// towards the nadir's image by sweep (px), a hexagon. Each pixel's predicted coverage is
+// its signed distance to that hexagon, clamped to [0, 1]; the centre, sides and angle are
+// found by a pattern search on the squared coverage error over the part's box. Moments and
+// edge lines measure a small brick's axis with a bias from the side faces and corners; the
+// fit models both.
+constexpr float kSoft = 0.5f;  // a part pixel short of its class's core: half a brick pixel
+cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect& box,
+                           const uint8_t* core, const cv::Point2f& part_origin,
+                           const cv::RotatedRect& start, const cv::Point2f& sweep,
+                           const std::vector<cv::Size2f>& sides_px) {
+  // Only pixels near the outline can change their predicted coverage as the fit moves (by a
+  // few pixels at most): the ring 3 px either side of the part's edge.
+  cv::Mat inner, outer;
+  Erode(part, inner, RowKernel::Rect(5, 5));
+  Dilate(part, outer, RowKernel::Rect(5, 5));
+  struct RingPixel {
+    float x, y, value;
+  };
+  std::vector<RingPixel> ring;
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const uint8_t* in = inner.ptr<uint8_t>(y);
+    const uint8_t* out = outer.ptr<uint8_t>(y);
+    const uint8_t* px = bgr.ptr<uint8_t>(box.y + y) + 3 * box.x;
+    for (int x = 0; x < part.cols; ++x, px += 3) {
+      if (!out[x] || in[x]) continue;
+      float value = 0;
+      if (m[x]) value = (!kSoft || core[ColourLut::Index(px[0], px[1], px[2])]) ? 1.0f : kSoft;
+      ring.push_back({float(x), float(y), value});
+    }
+  }
+  if (ring.size() < 12) return start;
+  // The parameters: centre (px, in the part), angle (rad), half sides (px).
+  double p[5] = {start.center.x - part_origin.x, start.center.y - part_origin.y,
+                 start.angle * M_PI / 180.0, 0.5 * start.size.width, 0.5 * start.size.height};
+  const double sx = sweep.x, sy = sweep.y, sn = std::hypot(sx, sy);
+  // Each ring pixel's predicted coverage less its value, and (jac, when given) its derivatives
+  // by the five parameters. A pixel's signed distance is that of the hexagon's half-plane it
+  // lies furthest outside: the rectangle's four sides (normals +-a, +-b) and the two sides
+  // parallel to the sweep (support function of rectangle + segment).
+  std::vector<float> res(ring.size()), res_try(ring.size());
+  std::vector<Eigen::Matrix<float, 5, 1>> jac(ring.size());
+  auto residuals = [&](const double* q, std::vector<float>& out,
+                       std::vector<Eigen::Matrix<float, 5, 1>>* jac_out) {
+    const double ca = std::cos(q[2]), sa = std::sin(q[2]);
+    struct Plane {
+      float nx, ny, off;
+      float d_angle_x, d_angle_y, d_angle_c;  // d(distance)/d(angle) = dx x + dy y + dc
+      float d_half_l, d_half_w;               // d(distance)/d(half sides)
+    };
+    Plane planes[6];
+    int n = 0;
+    const double ax = ca, ay = sa, bx = -sa, by = ca;
+    // A rectangle side: normal sign * (a or b); its derivative by the angle is sign * (b or -a).
+    for (int side = 0; side < 4; ++side) {
+      const double sign = side % 2 == 0 ? 1.0 : -1.0;
+      const bool along = side < 2;
+      const double ux = sign * (along ? ax : bx), uy = sign * (along ? ay : by);
+      const double dux = sign * (along ? bx : -ax), duy = sign * (along ? by : -ay);
+      const double half = along ? q[3] : q[4];
+      const double us = ux * sx + uy * sy;
+      const double off = ux * q[0] + uy * q[1] + half + std::max(0.0, us) + 0.5;
+      // d = u.(x - c) - half - max(0, u.s) - 1/2
+      const double dc = -(dux * q[0] + duy * q[1]) - (us > 0 ? dux * sx + duy * sy : 0.0);
+      planes[n++] = {float(ux),  float(uy), float(off),           float(dux),
+                     float(duy), float(dc), along ? -1.0f : 0.0f, along ? 0.0f : -1.0f};
+    }
+    if (sn > 0.05) {
+      for (const double sign : {1.0, -1.0}) {
+        const double mx = -sign * sy / sn, my = sign * sx / sn;
+        const double ma = mx * ax + my * ay, mb = mx * bx + my * by;
+        const double off = mx * q[0] + my * q[1] + q[3] * std::abs(ma) + q[4] * std::abs(mb) +
+                           std::max(0.0, mx * sx + my * sy) + 0.5;
+        // d(m.a)/d(angle) = m.b, d(m.b)/d(angle) = -m.a
+        const double dc = -q[3] * (ma >= 0 ? 1.0 : -1.0) * mb + q[4] * (mb >= 0 ? 1.0 : -1.0) * ma;
+        planes[n++] = {float(mx), float(my), float(off),           0.0f,
+                       0.0f,      float(dc), float(-std::abs(ma)), float(-std::abs(mb))};
+      }
+    }
+    double e = 0;
+    for (size_t k = 0; k < ring.size(); ++k) {
+      const RingPixel& r = ring[k];
+      float d = -1e9f;
+      int active = 0;
+      for (int i = 0; i < n; ++i) {
+        const float di = planes[i].nx * r.x + planes[i].ny * r.y - planes[i].off;
+        if (di > d) d = di, active = i;
+      }
+      out[k] = std::clamp(-d, 0.0f, 1.0f) - r.value;
+      e += double(out[k]) * out[k];
+      if (!jac_out) continue;
+      Eigen::Matrix<float, 5, 1>& g = (*jac_out)[k];
+      if (d <= -1.0f || d >= 0.0f) {
+        g.setZero();
+        continue;
+      }
+      // r = -d inside the ramp: dr/dq = -dd/dq.
+      const Plane& pl = planes[active];
+      g << pl.nx, pl.ny, -(pl.d_angle_x * r.x + pl.d_angle_y * r.y + pl.d_angle_c), -pl.d_half_l,
+          -pl.d_half_w;
+    }
+    return e;
+  };
+  // The start's sides include the side faces: take the sweep's share off.
+  {
+    const double ca = std::cos(p[2]), sa = std::sin(p[2]);
+    p[3] = std::max(1.0, p[3] - 0.5 * std::abs(sx * ca + sy * sa));
+    p[4] = std::max(1.0, p[4] - 0.5 * std::abs(-sx * sa + sy * ca));
+    p[0] -= 0.5 * sx, p[1] -= 0.5 * sy;
+  }
+  // Levenberg-Marquardt; with sides_free false the half sides stay as they are.
+  auto solve = [&](bool sides_free) {
+    const int n_free = sides_free ? 5 : 3;
+    double best = residuals(p, res, &jac);
+    double lambda = 1e-2;
+    for (int iter = 0; iter < 12; ++iter) {
+      Eigen::Matrix<double, 5, 5> jtj = Eigen::Matrix<double, 5, 5>::Zero();
+      Eigen::Matrix<double, 5, 1> jtr = Eigen::Matrix<double, 5, 1>::Zero();
+      for (size_t k = 0; k < ring.size(); ++k) {
+        if (jac[k].isZero()) continue;
+        jtj.noalias() += (jac[k] * jac[k].transpose()).cast<double>();
+        jtr.noalias() += (jac[k] * res[k]).cast<double>();
+      }
+      bool improved = false, converged = false;
+      for (int tries = 0; tries < 4 && !improved; ++tries) {
+        Eigen::MatrixXd m = jtj.topLeftCorner(n_free, n_free);
+        m.diagonal() += lambda * (jtj.diagonal().head(n_free).array() + 1e-3).matrix();
+        const Eigen::VectorXd step = m.ldlt().solve(-jtr.head(n_free));
+        double q[5];
+        std::copy(p, p + 5, q);
+        for (int j = 0; j < n_free; ++j) q[j] += step[j];
+        q[3] = std::max(1.0, q[3]), q[4] = std::max(1.0, q[4]);
+        const double e = residuals(q, res_try, nullptr);
+        if (e < best) {
+          best = e, std::copy(q, q + 5, p), improved = true;
+          lambda = std::max(1e-4, 0.3 * lambda);
+          converged = step.head<2>().norm() < 0.01 && std::abs(step[2]) < 0.01 * M_PI / 180.0;
+        } else {
+          lambda *= 10;
+        }
+      }
+      if (!improved || converged) break;
+      best = residuals(p, res, &jac);
+    }
+  };
+  solve(true);
+  // A top face within 15% of a family member's is that member's: its sides are known, and
+  // fitting only the centre and the angle measures the angle better (yaw p95 on 2x3 bricks).
+  if (!sides_px.empty()) {
+    const double l = 2 * std::max(p[3], p[4]), w = 2 * std::min(p[3], p[4]);
+    const cv::Size2f* nearest = nullptr;
+    double nearest_err = 0.15;
+    for (const cv::Size2f& s : sides_px) {
+      const double e = std::max(std::abs(l - s.width) / s.width, std::abs(w - s.height) / s.height);
+      if (e < nearest_err) nearest_err = e, nearest = &s;
+    }
+    if (nearest) {
+      const bool first_long = p[3] >= p[4];
+      p[3] = 0.5 * (first_long ? nearest->width : nearest->height);
+      p[4] = 0.5 * (first_long ? nearest->height : nearest->width);
+      solve(false);
+    }
+  }
+  // Back to the blob's rectangle (top face and side faces) as the caller measures it.
+  const double ca = std::cos(p[2]), sa = std::sin(p[2]);
+  const double w = 2 * p[3] + std::abs(sx * ca + sy * sa);
+  const double h = 2 * p[4] + std::abs(-sx * sa + sy * ca);
+  return cv::RotatedRect(
+      cv::Point2f(float(p[0] + 0.5 * sx + part_origin.x), float(p[1] + 0.5 * sy + part_origin.y)),
+      cv::Size2f(float(w), float(h)), float(p[2] * 180.0 / M_PI));
+}
+
 constexpr double kClusterGap = 0.0004;  // bricks of a cluster touch with this gap, m
 constexpr double kCleanFill = 0.85;     // a part this full of its rectangle is a clean rectangle
 
@@ -318,6 +492,21 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
       const double own = rect.angle + (rect.size.width >= rect.size.height ? 0.0 : 90.0);
       const double mean = own + 0.5 * std::remainder(axis - own, 180.0);
       rect.angle = float(rect.size.width >= rect.size.height ? mean : mean - 90.0);
+    }
+    if (ctx.camera) {
+      const CameraModel& cam = *ctx.camera;
+      const Eigen::Vector3d o = cam.X_BC.translation();
+      const double H = o.z() - cfg.table.z, h = TypicalHeight(cfg.family);
+      if (const auto nadir = cam.Project({o.x(), o.y(), cfg.table.z}); nadir && H > 0.05) {
+        const cv::Point2f sweep(float(-(rect.center.x - nadir->x()) * h / H),
+                                float(-(rect.center.y - nadir->y()) * h / H));
+        std::vector<cv::Size2f> sides_px;
+        for (const FamilyMember& m : cfg.family)
+          sides_px.emplace_back(float(m.length * ctx.scale->px_per_m),
+                                float(m.width * ctx.scale->px_per_m));
+        rect = FitOutline(part, ctx.bgr, box, ctx.core, cv::Point2f(float(box.x), float(box.y)),
+                          rect, sweep, sides_px);
+      }
     }
   }
   const double long_px = std::max(rect.size.width, rect.size.height);

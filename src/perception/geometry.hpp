@@ -33,6 +33,7 @@ struct BlobContext {
   double min_area_px;
   const uint8_t* opponent;  // ColourLut::opponent(), for the coverage of edge pixels
   const uint8_t* labels;    // ColourLut::data(): class per quantised colour
+  const uint8_t* core;      // ColourLut::core(): saturated enough for its class's core
   DetectionResult* result;
 };
 

@@ -252,7 +252,8 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
   CoarseLabels(crop, f, ws.lut, ws.labels);
 
   perception::BlobContext ctx{
-      bgr, depth, camera, &config_, &scale, min_area, ws.lut.opponent(), ws.lut.data(), &result};
+      bgr,           depth,         camera, &config_, &scale, min_area, ws.lut.opponent(),
+      ws.lut.data(), ws.lut.core(), &result};
   for (size_t k = 0; k < config_.colours.size(); ++k) {
     const int label = static_cast<int>(k) + 1;
     cv::compare(ws.labels, label, ws.coarse_mask, cv::CMP_EQ);
