@@ -153,20 +153,26 @@ double EdgeAxisDeg(const std::vector<cv::Point>& contour, const cv::RotatedRect&
   return (a + correction) * 180.0 / M_PI;
 }
 
-// Refines a brick's rectangle (image pixels) by fitting its outline to the part's pixels.
-// The blob is the top face and the side faces turned to the camera: the top face swept
-// towards the nadir's image by sweep (px), a hexagon. Each pixel's predicted coverage is
-// its signed distance to that hexagon, clamped to [0, 1]; the centre, sides and angle are
-// found by a pattern search on the squared coverage error over the part's box. Moments and
-// edge lines measure a small brick's axis with a bias from the side faces and corners; the
-// fit models both.
-constexpr float kSoft = 0.5f;  // a part pixel short of its class's core: half a brick pixel
+// A part pixel short of its class's core (a tinted shadow or a dark side face) counts as half
+// a brick pixel in the outline fit (lighting seeds 100-139: one false 2x3 pair gone, yaw p95
+// 2.03 -> 1.95 deg; 0.7 measured as 0).
+constexpr float kSoft = 0.5f;
+
+// Refines a brick's rectangle (image pixels; part's pixels at part_origin in bgr) by fitting
+// its outline to the part. The blob is the top face and the side faces turned to the camera:
+// the top face swept towards the nadir's image by sweep (px), a hexagon. A pixel's predicted
+// coverage is its signed distance to that hexagon, clamped to [0, 1]; Levenberg-Marquardt
+// finds the centre, angle and sides that minimise the squared coverage error, then, when the
+// sides are within 15% of a family member's (sides_px: top faces, long side first), the centre
+// and angle with that member's sides. Moments and edge lines measure a small brick's axis with
+// a bias from the side faces and corners; the fit models both (lighting yaw p95 3.48 -> 1.95
+// deg, seeds 100-139; 33 us a brick on the bench).
 cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Rect& box,
                            const uint8_t* core, const cv::Point2f& part_origin,
                            const cv::RotatedRect& start, const cv::Point2f& sweep,
                            const std::vector<cv::Size2f>& sides_px) {
   // Only pixels near the outline can change their predicted coverage as the fit moves (by a
-  // few pixels at most): the ring 3 px either side of the part's edge.
+  // pixel or two): the ring 2 px either side of the part's edge.
   cv::Mat inner, outer;
   Erode(part, inner, RowKernel::Rect(5, 5));
   Dilate(part, outer, RowKernel::Rect(5, 5));
