@@ -108,8 +108,10 @@ void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, in
 }
 
 // Whether the parts are the bars of an L or T moulded or stuck together: two elongated parts
-// (aspect >= 1.5) perpendicular within 12 deg, of one width (within 15%) and of lengths within
-// 30% (the stem of a T is measured short where it meets the bar); or an L cut at its inner
+// (aspect >= 1.5) perpendicular within 12 deg, of one width (within 25%: a T's stem takes
+// pixels of its bar where the split cuts them; 15% let a T through as two graspable 2x4s,
+// clutter seeds 10040-10079 false detections 15 -> 7) and of lengths within 30% (the stem of
+// a T is measured short where it meets the bar); or an L cut at its inner
 // corner the other way: a bar (aspect >= 2.5) with a square of the bar's width beside its end.
 // Bricks of a cluster share their yaw; a square beside a bar's very end can be a 2x2 beside a
 // 2x6 too, which is then reported as one connected shape, not graspable.
@@ -143,7 +145,7 @@ bool IsConnectedShape(const std::vector<cv::Mat>& parts,
       const Bar &p = bars[i], &q = bars[j];
       const double cos_pq = std::abs(p.axis.dot(q.axis));
       if (i < j && p.length >= 1.5 * p.width && q.length >= 1.5 * q.width &&
-          cos_pq < std::sin(12.0 * CV_PI / 180.0) && within(p.width, q.width, 0.15) &&
+          cos_pq < std::sin(12.0 * CV_PI / 180.0) && within(p.width, q.width, 0.25) &&
           within(p.length, q.length, 0.30)) {
         return true;
       }
