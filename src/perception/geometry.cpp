@@ -487,7 +487,9 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   // Contour points are pixel centres: the blob reaches half a pixel beyond them.
   rect.size.width += 1.0f, rect.size.height += 1.0f;
   const double rect_area = double(rect.size.width) * rect.size.height;
-  const double fill = std::min(1.0, area / std::max(rect_area, 1.0));
+  const double fill = kind == PartKind::kFitted
+                          ? std::max(cfg.min_fill, std::min(1.0, area / std::max(rect_area, 1.0)))
+                          : std::min(1.0, area / std::max(rect_area, 1.0));
   if (fill >= cfg.min_fill && kind != PartKind::kConnected) {
     rect = SoftRect(part, ctx.bgr, box, ctx.opponent, ctx.labels, rect);
     // The moments' axis and the long edges' lines err independently (the edges by their
@@ -523,7 +525,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   if (area < ctx.min_area_px) return reject("too small");
   if (long_px / short_px > cfg.max_aspect) return reject("too elongated for a brick");
   bool graspable = true;
-  std::string note = kind == PartKind::kSplit ? "split" : "";
+  std::string note = kind == PartKind::kSplit || kind == PartKind::kFitted ? "split" : "";
   char buf[64];
   if (kind == PartKind::kConnected) {
     graspable = false;

@@ -195,7 +195,7 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   bool all_bricks = true;
   for (const perception::FittedBrick& f : fitted) {
     const size_t before = r.bricks.size();
-    perception::AnalysePart(ctx, colour, f.mask, box, perception::PartKind::kSplit, contours);
+    perception::AnalysePart(ctx, colour, f.mask, box, perception::PartKind::kFitted, contours);
     all_bricks = all_bricks && r.bricks.size() == before + 1;
     if (!all_bricks) break;
     Brick& b = r.bricks.back();
