@@ -1,4 +1,5 @@
-// brickkit detect IMAGE [--camera CAMERA.yaml] [--config FILE] [--annotate OUT.png]
+// brickkit detect IMAGE [--camera CAMERA.yaml] [--depth DEPTH] [--config FILE]
+//                [--annotate OUT.png]
 // Bricks in one image, as JSON on stdout (DESIGN.md). Exit 0, or 2 on bad input.
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -29,13 +30,41 @@ cv::Mat ReadImage(const std::string& path) {
   return bgr;
 }
 
+// A depth image as render --depth writes it: 32-bit float TIFF in metres, or 16-bit PNG in
+// tenths of a millimetre (0 = no depth); returned as CV_32F metres.
+cv::Mat ReadDepth(const std::string& path, const cv::Size& size) {
+  ThrowUnless(std::filesystem::is_regular_file(path), path + ": depth file not found");
+  cv::Mat raw;
+  try {
+    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw InputError(path + ": cannot decode depth image (" + e.msg + ")");
+  }
+  ThrowUnless(!raw.empty(), path + ": cannot read or decode as a depth image");
+  cv::Mat depth;
+  if (raw.type() == CV_32FC1) {
+    depth = raw;
+  } else if (raw.type() == CV_16UC1) {
+    raw.convertTo(depth, CV_32F, 1e-4);
+  } else {
+    throw InputError(path + ": depth must be one channel, float32 (m) or uint16 (0.1 mm)");
+  }
+  ThrowUnless(depth.size() == size,
+              path + ": depth is " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                  ", the image " + std::to_string(size.width) + "x" + std::to_string(size.height));
+  return depth;
+}
+
 }  // namespace
 
 int DetectMain(int argc, char** argv) {
   CLI::App app{"Detect bricks in an image; prints JSON on stdout.", "brickkit detect"};
-  std::string image_path, camera_path, config_path, annotate_path;
+  std::string image_path, camera_path, depth_path, config_path, annotate_path;
   app.add_option("IMAGE", image_path, "image file (PNG, JPEG, ...)")->required();
   app.add_option("--camera", camera_path, "camera file (render --camera-out); world poses");
+  app.add_option("--depth", depth_path,
+                 "depth image (render --depth: .tiff float32 m or .png uint16 0.1 mm); needs "
+                 "--camera");
   app.add_option("--config", config_path, "perception config (YAML): colours, table, family");
   app.add_option("--annotate", annotate_path, "write the image with the detections drawn");
   try {
@@ -55,9 +84,14 @@ int DetectMain(int argc, char** argv) {
                       std::to_string(bgr.rows) + " but camera file " + camera_path + " says " +
                       std::to_string(camera->width) + "x" + std::to_string(camera->height));
     }
+    cv::Mat depth;
+    if (!depth_path.empty()) {
+      ThrowUnless(camera.has_value(), "--depth " + depth_path + ": needs --camera");
+      depth = ReadDepth(depth_path, bgr.size());
+    }
     Perception perception(config);
     const auto t0 = std::chrono::steady_clock::now();
-    const DetectionResult result = perception.Detect(bgr, camera ? &*camera : nullptr);
+    const DetectionResult result = perception.Detect(bgr, camera ? &*camera : nullptr, depth);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!annotate_path.empty()) {

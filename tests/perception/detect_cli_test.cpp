@@ -126,6 +126,39 @@ TEST_F(DetectCliTest, CameraFileProblems) {
   }
 }
 
+TEST_F(DetectCliTest, DepthFileProblems) {
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+  X_BC.translation() = Eigen::Vector3d(0.45, 0, 0.95);
+  X_BC.linear() << 0, -1, 0, -1, 0, 0, 0, 0, -1;
+  const std::string camera = (dir_ / "camera.yaml").string();
+  SaveCameraModel(CameraModel::FromFovy(640, 480, 42, X_BC), camera);
+  const std::string depth = (dir_ / "depth.tiff").string();
+  cv::imwrite(depth, cv::Mat(480, 640, CV_32F, cv::Scalar(0.95f)));
+
+  CliRun r = Detect(image_ + " --depth " + depth);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("needs --camera"), std::string::npos) << r.err;
+  r = Detect(image_ + " --camera " + camera + " --depth " + (dir_ / "none.tiff").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("none.tiff"), std::string::npos) << r.err;
+  const std::string small = (dir_ / "small.tiff").string();
+  cv::imwrite(small, cv::Mat(240, 320, CV_32F, cv::Scalar(0.95f)));
+  r = Detect(image_ + " --camera " + camera + " --depth " + small);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("small.tiff: depth is 320x240"), std::string::npos) << r.err;
+  const std::string colour = (dir_ / "colour.png").string();
+  cv::imwrite(colour, cv::Mat(480, 640, CV_8UC3, cv::Scalar(1, 2, 3)));
+  r = Detect(image_ + " --camera " + camera + " --depth " + colour);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("one channel"), std::string::npos) << r.err;
+
+  // A table 0.95 m below the camera everywhere: the brick's top is not above the table in
+  // depth, so its height is the family's, and it is found as without depth.
+  r = Detect(image_ + " --camera " + camera + " --depth " + depth);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["detections"].size(), 1u);
+}
+
 TEST_F(DetectCliTest, ConfigFileProblems) {
   CliRun r = Detect(image_ + " --config " + Write("c1.yaml", "colours: [\n"));
   EXPECT_EQ(r.code, 2);
