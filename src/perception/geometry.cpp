@@ -54,6 +54,40 @@ double TopHeightFromDepth(const cv::Mat& depth, const CameraModel& camera, const
   return z[q];
 }
 
+// Occlusion in depth: the share of the ring just outside the part (2 px) whose height in B is
+// above z_above. A brick's ring is table, its own side faces and shadow, or a neighbour of at
+// most a brick's height more (one stacked, one on its side: under 1.5 cm).
+// Measured on lighting seeds 10040-10079 (forearm over bricks): bricks 67-89% visible have
+// 0.21-0.30 of the ring covered, pieces 22% visible 0.38-0.39; a brick in the open 0.
+constexpr double kStudHeight = 0.0017;  // a stud above the brick's top face, m
+// A part matched to one member with more than this relative error is tried as a row of
+// bricks too (0.15 let a 2x4 and a 2x3 end to end, measured at their top in depth, pass as
+// one 2x6; 0.10 measured the same on lighting seeds 100-139, 5000-5009, 10040-10079).
+constexpr double kRowErr = 0.10;
+constexpr double kCoverRise = 0.015;    // m above the part's top
+constexpr double kPartlyHidden = 0.15;  // share of the ring: partly hidden, not graspable
+constexpr double kMostlyHidden = 0.34;  // share of the ring: mostly hidden, rejected
+double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::Mat& part,
+                    const cv::Rect& box, double z_above) {
+  cv::Mat ring;
+  Dilate(part, ring, RowKernel::Rect(5, 5));
+  int n = 0, above = 0;
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* r = ring.ptr<uint8_t>(y);
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const float* d = depth.ptr<float>(box.y + y) + box.x;
+    for (int x = 0; x < part.cols; ++x) {
+      if (!r[x] || m[x] || !(d[x] > 0) || !std::isfinite(d[x])) continue;
+      const double u = box.x + x, v = box.y + y;
+      const Eigen::Vector3d p_C((u - camera.cx) / camera.fx * d[x],
+                                (v - camera.cy) / camera.fy * d[x], d[x]);
+      ++n;
+      above += (camera.X_BC * p_C).z() > z_above;
+    }
+  }
+  return n ? double(above) / n : 0.0;
+}
+
 // The rectangle of a part from its coverage-weighted moments: interior pixels weigh 1, the
 // part's edge pixels and the unlabelled ring just outside it weigh their coverage (opponent
 // magnitude over the interior's median), so a blurred or anti-aliased edge is measured at its
@@ -563,6 +597,17 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     if (!ctx.depth.empty()) {
       const double z = TopHeightFromDepth(ctx.depth, cam, part, box);
       if (std::isfinite(z) && z > cfg.table.z + 0.002) z_top = z, depth_top = true;
+      // Something taller along a part of its outline lies over it (an arm, a hand, a tool):
+      // the part seen is not the brick's whole top, so its size and centre are not the
+      // brick's. Mostly hidden it is no detection at all.
+      if (depth_top && kind != PartKind::kConnected) {
+        const double covered = CoveredShare(ctx.depth, cam, part, box, z_top + kCoverRise);
+        if (covered >= kMostlyHidden) return reject("mostly hidden: something taller lies over it");
+        if (covered >= kPartlyHidden) {
+          brick.graspable = graspable = false;
+          brick.note = note = "partly hidden under something taller, not graspable";
+        }
+      }
     }
     std::array<Eigen::Vector3d, 4> w;
     for (int i = 0; i < 4; ++i) {
@@ -611,9 +656,17 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         if (e <= cfg.size_tolerance && std::abs(h - f.width) <= 0.003 && (m < 0 || e < err))
           m = static_cast<int>(i), err = e, on_side = true;
       }
+    // Its top in depth well above a brick's lying flat (studs included), and it is no brick
+    // on its side: a tool or other tall thing, not bricks (a red tool's 18.9 mm top measured
+    // 18 mm wide there, and read as a row of three bricks).
+    const bool flat = !depth_top || h < MaxHeight(cfg.family) + kStudHeight + 0.003;
+    if (m < 0 && !flat && kind != PartKind::kConnected) {
+      return reject("top " + Mm(h) + " mm above the table: no brick lying flat (a tool?)");
+    }
     // Bricks of a cluster touch in a line with no visible seam: a rectangle whose sides are
-    // a sum of family sides (plus the gaps) is that row of bricks.
-    if (graspable && kind != PartKind::kConnected && fill >= 0.85 && (m < 0 || err > 0.15)) {
+    // a sum of family sides (plus the gaps) is that row of bricks (lying flat).
+    if (graspable && flat && kind != PartKind::kConnected && fill >= 0.85 &&
+        (m < 0 || err > kRowErr)) {
       const std::vector<RowPiece> row = DecomposeRow(cfg.family, length, width, m >= 0 ? err : 1);
       if (!row.empty()) {
         const Eigen::Vector2d a = axis_B.head<2>().normalized(), b(-a.y(), a.x());

@@ -207,10 +207,11 @@ TEST(Kitting, APushKeepsBricksWithinReach) {
 // Regression seed 13189: two blue 1x2 side by side look like a 2x2, and the one push along
 // the image's guess of its axis moved both together. Both were grasped as one 2x2 and the kit
 // held two blue for one ordered, reported fulfilled. A square blob is pushed along both axes.
+// With the outline fit (FitOutline) the run makes one push, and the blue kitted is a 1x2.
 TEST(Kitting, ASquarePairIsProbedAlongBothAxes) {
   const Order order = {{"red", 1}, {"blue", 1}};
   const KitRun r = Kit("regression", 13189, order);
-  EXPECT_GE(r.report.pushes, 2);
+  EXPECT_GE(r.report.pushes, 1);
   ExpectRightKit(r, order);
 }
 

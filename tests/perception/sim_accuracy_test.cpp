@@ -1,6 +1,7 @@
 // Perception accuracy on rendered scenes: `brickkit render` draws a seeded scene with its
-// truth and camera file, Perception detects, detections are matched to the visible red and
-// blue bricks. Re-measure with other scenes and seeds through the environment:
+// depth, truth and camera file, Perception detects from the colour image alone and with the
+// depth, detections are matched to the visible red and blue bricks. Re-measure with other scenes
+// and seeds through the environment:
 //   BRICKKIT_EVAL_SCENES="scenes/demo3_clutter.yaml scenes/lighting.yaml"
 //   BRICKKIT_EVAL_SEEDS=5000-5039  ./perception_test --gtest_filter='SimAccuracy*'
 // The defaults are seeds the thresholds were not tuned on (tuning used seeds < 1000).
@@ -123,20 +124,20 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
   }
 }
 
-// Regression floors per scene (measured on seeds 5000-5009, then a small margin); scenes
-// without one are held to issue 3's targets.
+// Regression floors per scene and mode (measured on seeds 5000-5009, then a small margin);
+// scenes without one are held to issue 3's targets.
 struct Floor {
   double recall = 0.995, precision = 0.995, centre_p95_m = 0.002, yaw_p95_deg = 2.0;
 };
-Floor FloorFor(const std::string& scene) {
-  // Measured (seeds 5000-5009, scenes with the 20 x 22 cm bin, truth camera with the principal
-  // point at ((W-1)/2, (H-1)/2), coarse pass at half resolution, tools rejected, L/T shapes cut
-  // at the inner corner recognised, unsplit clusters fitted as 2-3 bricks): clutter recall
-  // 0.916 precision 0.946 centre p95 6.96 mm yaw p95 2.85 deg; lighting recall 0.984
-  // precision 0.941 centre p95 1.11 mm yaw p95 3.00 deg (yaw: moments' and edges' axes
-  // averaged).
-  if (scene == "scenes/demo3_clutter.yaml") return {0.90, 0.93, 0.0075, 3.2};
-  if (scene == "scenes/lighting.yaml") return {0.97, 0.92, 0.0014, 3.4};
+Floor FloorFor(const std::string& scene, bool with_depth) {
+  // Measured at the outline fit, the depth occlusion test and rows from 10% size error
+  // (seeds 5000-5009): clutter recall 0.937, precision 0.957 (0.989 with depth), centre p95
+  // 7.8 mm, yaw p95 2.01 deg; lighting recall 0.984, precision 0.955 (0.984 with depth),
+  // centre p95 0.57 mm (0.47), yaw p95 2.21 deg. Clutter's centre is set by touching bricks
+  // whose silhouette has several tilings (the issue 3 note has the ceiling).
+  if (scene == "scenes/demo3_clutter.yaml") return {0.90, with_depth ? 0.96 : 0.93, 0.0085, 2.6};
+  if (scene == "scenes/lighting.yaml")
+    return {0.97, with_depth ? 0.96 : 0.93, with_depth ? 0.0007 : 0.0008, 2.6};
   return {};
 }
 
@@ -160,59 +161,153 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
                : fs::temp_directory_path() / ("brickkit_sim_eval_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   Perception perception;
-  Tally all;
   for (const std::string& scene : scenes) {
-    Tally t;
+    // Each frame is measured from its colour image alone and with its depth image too (as the
+    // controller sees it).
+    Tally rgb, rgbd;
     for (int seed : seeds) {
       const std::string stem =
           (dir / (fs::path(scene).stem().string() + "_" + std::to_string(seed))).string();
-      const std::string cmd = std::string(BRICKKIT_BINARY) + " render --scene " +
-                              BRICKKIT_SOURCE_DIR + "/" + scene + " --seed " +
-                              std::to_string(seed) + " --out " + stem + ".png --truth " + stem +
-                              ".json --camera-out " + stem + ".yaml >/dev/null";
+      const std::string cmd =
+          std::string(BRICKKIT_BINARY) + " render --scene " + BRICKKIT_SOURCE_DIR + "/" + scene +
+          " --seed " + std::to_string(seed) + " --out " + stem + ".png --depth " + stem +
+          ".tiff --truth " + stem + ".json --camera-out " + stem + ".yaml >/dev/null";
       // A kept frame is reused (delete DIR after changing the renderer or a scene).
-      if (!keep_env || !fs::exists(stem + ".yaml")) {
+      if (!keep_env || !fs::exists(stem + ".yaml") || !fs::exists(stem + ".tiff")) {
         const int status = std::system(cmd.c_str());
         ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
       }
       const cv::Mat bgr = cv::imread(stem + ".png", cv::IMREAD_COLOR);
+      const cv::Mat depth = cv::imread(stem + ".tiff", cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(depth.type(), CV_32F) << stem << ".tiff";
       const CameraModel camera = LoadCameraModel(stem + ".yaml");
       std::ifstream in(stem + ".json");
       const nlohmann::json truth = nlohmann::json::parse(in);
-      const auto start = std::chrono::steady_clock::now();
-      const DetectionResult r = perception.Detect(bgr, &camera);
-      t.detect_ms.push_back(
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-              .count());
-      Score(truth, r, t, scene + ":" + std::to_string(seed));
+      for (Tally* t : {&rgb, &rgbd}) {
+        const auto start = std::chrono::steady_clock::now();
+        const DetectionResult r = perception.Detect(bgr, &camera, t == &rgbd ? depth : cv::Mat());
+        t->detect_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count());
+        Score(truth, r, *t, scene + ":" + std::to_string(seed));
+      }
     }
-    const double recall = t.truth ? double(t.matched) / t.truth : 1.0;
-    const double precision =
-        t.detections ? double(t.detections - t.false_positives) / t.detections : 1.0;
-    std::printf(
-        "%s seeds %d..%d: truth %d matched %d detections %d false %d | recall %.4f "
-        "precision %.4f | L/T flagged %d | centre p95 %.2f mm | yaw p95 %.2f deg (%zu elongated)\n",
-        scene.c_str(), seeds.front(), seeds.back(), t.truth, t.matched, t.detections,
-        t.false_positives, recall, precision, t.connected_flagged,
-        1000 * Percentile(t.centre_err_m, 0.95), 180 / M_PI * Percentile(t.yaw_err_rad, 0.95),
-        t.yaw_err_rad.size());
-    // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
-    const size_t listed = std::getenv("BRICKKIT_EVAL_VERBOSE") ? t.misses.size() : 12;
-    std::printf("  detect median %.2f ms, p95 %.2f ms per frame\n", Percentile(t.detect_ms, 0.5),
-                Percentile(t.detect_ms, 0.95));
-    for (size_t i = 0; i < std::min(t.misses.size(), listed); ++i) {
-      std::printf("  %s\n", t.misses[i].c_str());
+    for (const Tally* t : {&rgb, &rgbd}) {
+      const char* mode = t == &rgb ? "colour" : "colour + depth";
+      const double recall = t->truth ? double(t->matched) / t->truth : 1.0;
+      const double precision =
+          t->detections ? double(t->detections - t->false_positives) / t->detections : 1.0;
+      std::printf(
+          "%s seeds %d..%d, %s: truth %d matched %d detections %d false %d | recall %.4f "
+          "precision %.4f | L/T flagged %d | centre p95 %.2f mm | yaw p95 %.2f deg (%zu "
+          "elongated)\n",
+          scene.c_str(), seeds.front(), seeds.back(), mode, t->truth, t->matched, t->detections,
+          t->false_positives, recall, precision, t->connected_flagged,
+          1000 * Percentile(t->centre_err_m, 0.95), 180 / M_PI * Percentile(t->yaw_err_rad, 0.95),
+          t->yaw_err_rad.size());
+      // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
+      const size_t listed = std::getenv("BRICKKIT_EVAL_VERBOSE") ? t->misses.size() : 12;
+      std::printf("  detect median %.2f ms, p95 %.2f ms per frame\n", Percentile(t->detect_ms, 0.5),
+                  Percentile(t->detect_ms, 0.95));
+      for (size_t i = 0; i < std::min(t->misses.size(), listed); ++i) {
+        std::printf("  %s\n", t->misses[i].c_str());
+      }
+      // Issue 3's targets: recall and precision >= 0.995, centre p95 <= 2 mm, yaw p95 <= 2
+      // deg. Where they are not reached this asserts regression floors: the level measured on
+      // the default seeds (5000-5009) with a small margin. Raise them as perception improves.
+      const Floor floor = FloorFor(scene, t == &rgbd);
+      EXPECT_GE(recall, floor.recall) << scene << ", " << mode;
+      EXPECT_GE(precision, floor.precision) << scene << ", " << mode;
+      EXPECT_LE(Percentile(t->centre_err_m, 0.95), floor.centre_p95_m) << scene << ", " << mode;
+      EXPECT_LE(Percentile(t->yaw_err_rad, 0.95), floor.yaw_p95_deg * M_PI / 180)
+          << scene << ", " << mode;
     }
-    // Issue 3's targets: recall and precision >= 0.995, centre p95 <= 2 mm, yaw p95 <= 2 deg.
-    // Not reached yet, so this asserts regression floors: the level measured on the default
-    // seeds (5000-5009) with a small margin. Raise them as perception improves.
-    const Floor floor = FloorFor(scene);
-    EXPECT_GE(recall, floor.recall) << scene;
-    EXPECT_GE(precision, floor.precision) << scene;
-    EXPECT_LE(Percentile(t.centre_err_m, 0.95), floor.centre_p95_m) << scene;
-    EXPECT_LE(Percentile(t.yaw_err_rad, 0.95), floor.yaw_p95_deg * M_PI / 180) << scene;
   }
   if (!keep_env) fs::remove_all(dir);
+}
+
+// One rendered frame with its depth (a fresh render in a temporary folder).
+struct Rendered {
+  cv::Mat bgr, depth;
+  CameraModel camera;
+  nlohmann::json truth;
+};
+Rendered Render(const std::string& scene, int seed) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("brickkit_render_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string stem = (dir / ("frame_" + std::to_string(seed))).string();
+  const std::string cmd = std::string(BRICKKIT_BINARY) + " render --scene " + BRICKKIT_SOURCE_DIR +
+                          "/" + scene + " --seed " + std::to_string(seed) + " --out " + stem +
+                          ".png --depth " + stem + ".tiff --truth " + stem + ".json --camera-out " +
+                          stem + ".yaml >/dev/null";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd;
+  Rendered r;
+  r.bgr = cv::imread(stem + ".png", cv::IMREAD_COLOR);
+  r.depth = cv::imread(stem + ".tiff", cv::IMREAD_UNCHANGED);
+  r.camera = LoadCameraModel(stem + ".yaml");
+  std::ifstream in(stem + ".json");
+  r.truth = nlohmann::json::parse(in);
+  fs::remove_all(dir);
+  return r;
+}
+
+const Brick* Near(const DetectionResult& r, const std::string& colour, double u, double v,
+                  double px) {
+  for (const Brick& b : r.bricks)
+    if (b.colour == colour && std::hypot(b.u - u, b.v - v) < px) return &b;
+  return nullptr;
+}
+
+// Lighting seed 10057: a forearm lies over a red 2x4 (78% of it seen) and most of a red 2x6
+// (22% seen). From colour alone the 2x6's corner reads as a graspable 1x2 a hand's width from
+// the brick's centre; in depth the arm is above both: the 2x4 is reported partly hidden and not
+// graspable, the 2x6's corner is rejected as mostly hidden.
+TEST(SimFrames, ABrickUnderAnArmIsPartlyHiddenInDepth) {
+  const Rendered f = Render("scenes/lighting.yaml", 10057);
+  ASSERT_EQ(f.depth.type(), CV_32F);
+  Perception perception;
+  const DetectionResult colour_only = perception.Detect(f.bgr, &f.camera);
+  const DetectionResult with_depth = perception.Detect(f.bgr, &f.camera, f.depth);
+  const Brick* corner = Near(colour_only, "red", 174, 212, 8);
+  ASSERT_NE(corner, nullptr);
+  EXPECT_TRUE(corner->graspable);
+  EXPECT_EQ(Near(with_depth, "red", 174, 212, 8), nullptr);
+  bool rejected = false;
+  for (const Rejection& j : with_depth.rejected)
+    rejected = rejected ||
+               (std::hypot(j.u - 174, j.v - 212) < 8 && j.reason.rfind("mostly hidden", 0) == 0);
+  EXPECT_TRUE(rejected);
+  const Brick* partly = Near(with_depth, "red", 326, 181, 8);
+  ASSERT_NE(partly, nullptr);
+  EXPECT_FALSE(partly->graspable);
+  EXPECT_EQ(partly->note.rfind("partly hidden", 0), 0u) << partly->note;
+  // The bricks in the open are as they were.
+  const Brick* open = Near(with_depth, "red", 326, 272, 8);
+  ASSERT_NE(open, nullptr);
+  EXPECT_TRUE(open->graspable);
+  EXPECT_EQ(open->size, "2x4");
+}
+
+// Clutter seed 10059: a red tool 12 cm long, its top 19 mm above the table. From colour alone
+// its bar shape says tool; in depth it is measured at its own top, narrower, and read as a row
+// of three bricks until a top above any flat brick's says it is none.
+TEST(SimFrames, ATallRedToolIsNoRowOfBricksInDepth) {
+  const Rendered f = Render("scenes/demo3_clutter.yaml", 10059);
+  Perception perception;
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  const nlohmann::json* tool = nullptr;
+  for (const auto& d : f.truth["distractors"])
+    if (d["kind"] == "tool" && d["colour"] == "red") tool = &d;
+  ASSERT_NE(tool, nullptr);
+  const double u = (*tool)["u"], v = (*tool)["v"];
+  EXPECT_EQ(Near(r, "red", u, v, 45), nullptr);
+  bool rejected = false;
+  for (const Rejection& j : r.rejected)
+    rejected = rejected || (std::hypot(j.u - u, j.v - v) < 10 &&
+                            j.reason.find("no brick lying flat") != std::string::npos);
+  EXPECT_TRUE(rejected);
 }
 
 }  // namespace
