@@ -179,8 +179,9 @@ bool NotABrick(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
   return false;
 }
 
-// Replaces what AnalysePart added for the part (from n_bricks, n_rejected on) by the bricks of
-// a fitted cluster, when every one of them is measured as a graspable brick of the family.
+// Replaces what AnalysePart added for the part (from n_bricks, n_rejected on; nothing when it
+// is called before AnalysePart) by the bricks of a fitted cluster, when every one of them is
+// measured as a graspable brick of the family.
 void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colour,
                     const cv::Mat& part, const cv::Rect& box, const perception::PixelScale& scale,
                     const std::vector<FamilyMember>& family, size_t n_bricks, size_t n_rejected,
@@ -331,6 +332,16 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
           perception::AnalysePart(ctx, config_.colours[k].name, ws.blob, box,
                                   perception::PartKind::kConnected, ws.part_contours);
           continue;
+        }
+        // A blob the split cut into parts (not an L or T) is first explained whole as a cluster
+        // of family bricks sharing a yaw; the split's parts are measured when no fit is clearly
+        // better than one brick or another fit is as good (clutter recall 0.870 -> 0.905 on
+        // seeds 10040-10079, 0.872 -> 0.882 on 100-139; yaw p95 5.7 -> 2.4 deg on 100-139).
+        if (camera && parts.size() > 1) {
+          const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
+          RefitAsCluster(ctx, config_.colours[k].name, ws.blob, box, scale, config_.family,
+                         n_bricks, n_rejected, ws.part_contours);
+          if (result.bricks.size() > n_bricks) continue;
         }
         for (const cv::Mat& part : parts) {
           const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
