@@ -65,7 +65,7 @@ constexpr double kStudHeight = 0.0017;  // a stud above the brick's top face, m
 // one 2x6; 0.10 measured the same on lighting seeds 100-139, 5000-5009, 10040-10079).
 constexpr double kRowErr = 0.10;
 constexpr double kCoverRise = 0.015;    // m above the part's top
-constexpr double kPartlyHidden = 0.15;  // share of the ring: partly hidden, not graspable
+constexpr double kPartlyHidden = 0.15;  // share of the ring: partly hidden, no row
 constexpr double kMostlyHidden = 0.34;  // share of the ring: mostly hidden, rejected
 double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::Mat& part,
                     const cv::Rect& box, double z_above) {
@@ -593,20 +593,19 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   if (ctx.camera) {
     const CameraModel& cam = *ctx.camera;
     double z_top = cfg.table.z + TypicalHeight(cfg.family);
-    bool depth_top = false;  // z_top measured in depth, not assumed
+    bool depth_top = false;      // z_top measured in depth, not assumed
+    bool partly_hidden = false;  // something taller along part of its outline (depth)
     if (!ctx.depth.empty()) {
       const double z = TopHeightFromDepth(ctx.depth, cam, part, box);
       if (std::isfinite(z) && z > cfg.table.z + 0.002) z_top = z, depth_top = true;
-      // Something taller along a part of its outline lies over it (an arm, a hand, a tool):
-      // the part seen is not the brick's whole top, so its size and centre are not the
-      // brick's. Mostly hidden it is no detection at all.
+      // Something taller along a part of its outline may lie over it (an arm, a hand) or
+      // stand beside it (a bin wall, a cylinder): the part seen may not be the brick's whole
+      // top. Mostly hidden it is no detection at all (a corner seen under an arm is no brick a
+      // hand's width from the brick's centre); partly, it is noted and not read as a row.
       if (depth_top && kind != PartKind::kConnected) {
         const double covered = CoveredShare(ctx.depth, cam, part, box, z_top + kCoverRise);
         if (covered >= kMostlyHidden) return reject("mostly hidden: something taller lies over it");
-        if (covered >= kPartlyHidden) {
-          brick.graspable = graspable = false;
-          brick.note = note = "partly hidden under something taller, not graspable";
-        }
+        if (covered >= kPartlyHidden) partly_hidden = true;
       }
     }
     std::array<Eigen::Vector3d, 4> w;
@@ -665,7 +664,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     }
     // Bricks of a cluster touch in a line with no visible seam: a rectangle whose sides are
     // a sum of family sides (plus the gaps) is that row of bricks (lying flat).
-    if (graspable && flat && kind != PartKind::kConnected && fill >= 0.85 &&
+    if (graspable && flat && !partly_hidden && kind != PartKind::kConnected && fill >= 0.85 &&
         (m < 0 || err > kRowErr)) {
       const std::vector<RowPiece> row = DecomposeRow(cfg.family, length, width, m >= 0 ? err : 1);
       if (!row.empty()) {
@@ -697,6 +696,10 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         }
         return;
       }
+    }
+    if (partly_hidden) {
+      brick.note = brick.graspable ? "partly beside or under something taller"
+                                   : "partly beside or under something taller, not graspable";
     }
     if (m >= 0) {
       brick.size = cfg.family[m].name;

@@ -262,8 +262,8 @@ const Brick* Near(const DetectionResult& r, const std::string& colour, double u,
 
 // Lighting seed 10057: a forearm lies over a red 2x4 (78% of it seen) and most of a red 2x6
 // (22% seen). From colour alone the 2x6's corner reads as a graspable 1x2 a hand's width from
-// the brick's centre; in depth the arm is above both: the 2x4 is reported partly hidden and not
-// graspable, the 2x6's corner is rejected as mostly hidden.
+// the brick's centre; in depth the arm is above both: the 2x6's corner is rejected as mostly
+// hidden, the 2x4 is noted as partly under something taller (and still measured a 2x4).
 TEST(SimFrames, ABrickUnderAnArmIsPartlyHiddenInDepth) {
   const Rendered f = Render("scenes/lighting.yaml", 10057);
   ASSERT_EQ(f.depth.type(), CV_32F);
@@ -281,8 +281,8 @@ TEST(SimFrames, ABrickUnderAnArmIsPartlyHiddenInDepth) {
   EXPECT_TRUE(rejected);
   const Brick* partly = Near(with_depth, "red", 326, 181, 8);
   ASSERT_NE(partly, nullptr);
-  EXPECT_FALSE(partly->graspable);
-  EXPECT_EQ(partly->note.rfind("partly hidden", 0), 0u) << partly->note;
+  EXPECT_EQ(partly->note.rfind("partly beside or under", 0), 0u) << partly->note;
+  EXPECT_EQ(partly->size, "2x4");
   // The bricks in the open are as they were.
   const Brick* open = Near(with_depth, "red", 326, 272, 8);
   ASSERT_NE(open, nullptr);
