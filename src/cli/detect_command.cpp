@@ -17,30 +17,24 @@ namespace brickkit::cli {
 
 namespace {
 
-cv::Mat ReadImage(const std::string& path) {
-  ThrowUnless(std::filesystem::exists(path), path + ": image file not found");
+// An image file decoded with imread's flags; what names it in the messages ("image").
+cv::Mat ReadImageFile(const std::string& path, int flags, const std::string& what) {
+  ThrowUnless(std::filesystem::exists(path), path + ": " + what + " file not found");
   ThrowUnless(std::filesystem::is_regular_file(path), path + ": not a regular file");
-  cv::Mat bgr;
+  cv::Mat m;
   try {
-    bgr = cv::imread(path, cv::IMREAD_COLOR);
+    m = cv::imread(path, flags);
   } catch (const cv::Exception& e) {
-    throw InputError(path + ": cannot decode image (" + e.msg + ")");
+    throw InputError(path + ": cannot decode " + what + " (" + e.msg + ")");
   }
-  ThrowUnless(!bgr.empty(), path + ": cannot read or decode as an image");
-  return bgr;
+  ThrowUnless(!m.empty(), path + ": cannot read or decode as an " + what);
+  return m;
 }
 
 // A depth image as render --depth writes it: 32-bit float TIFF in metres, or 16-bit PNG in
 // tenths of a millimetre (0 = no depth); returned as CV_32F metres.
 cv::Mat ReadDepth(const std::string& path, const cv::Size& size) {
-  ThrowUnless(std::filesystem::is_regular_file(path), path + ": depth file not found");
-  cv::Mat raw;
-  try {
-    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(path + ": cannot decode depth image (" + e.msg + ")");
-  }
-  ThrowUnless(!raw.empty(), path + ": cannot read or decode as a depth image");
+  const cv::Mat raw = ReadImageFile(path, cv::IMREAD_UNCHANGED, "image of depth");
   cv::Mat depth;
   if (raw.type() == CV_32FC1) {
     depth = raw;
@@ -77,7 +71,7 @@ int DetectMain(int argc, char** argv) {
         config_path.empty() ? DefaultPerceptionConfig() : LoadPerceptionConfig(config_path);
     std::optional<CameraModel> camera;
     if (!camera_path.empty()) camera = LoadCameraModel(camera_path);
-    const cv::Mat bgr = ReadImage(image_path);
+    const cv::Mat bgr = ReadImageFile(image_path, cv::IMREAD_COLOR, "image");
     if (camera) {
       ThrowUnless(bgr.cols == camera->width && bgr.rows == camera->height,
                   image_path + ": image is " + std::to_string(bgr.cols) + "x" +

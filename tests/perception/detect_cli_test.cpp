@@ -53,6 +53,15 @@ class DetectCliTest : public testing::Test {
     r.out = Slurp(out), r.err = Slurp(err);
     return r;
   }
+  // A camera file for an overhead camera 0.95 m above the table, w x h pixels.
+  std::string WriteCamera(const std::string& name, int w, int h) {
+    Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+    X_BC.translation() = Eigen::Vector3d(0.45, 0, 0.95);
+    X_BC.linear() << 0, -1, 0, -1, 0, 0, 0, 0, -1;
+    const std::string p = (dir_ / name).string();
+    SaveCameraModel(CameraModel::FromFovy(w, h, 42, X_BC), p);
+    return p;
+  }
   std::string Write(const std::string& name, const std::string& text) {
     const std::string p = (dir_ / name).string();
     std::ofstream(p) << text;
@@ -100,11 +109,7 @@ TEST_F(DetectCliTest, UnreadableAndUndecodableImages) {
 }
 
 TEST_F(DetectCliTest, CameraFileProblems) {
-  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
-  X_BC.translation() = Eigen::Vector3d(0.45, 0, 0.95);
-  X_BC.linear() << 0, -1, 0, -1, 0, 0, 0, 0, -1;
-  const std::string small = (dir_ / "small.yaml").string();
-  SaveCameraModel(CameraModel::FromFovy(320, 240, 42, X_BC), small);
+  const std::string small = WriteCamera("small.yaml", 320, 240);
   CliRun r = Detect(image_ + " --camera " + small);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("320x240"), std::string::npos) << r.err;
@@ -115,8 +120,7 @@ TEST_F(DetectCliTest, CameraFileProblems) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad_camera.yaml"), std::string::npos) << r.err;
 
-  const std::string good = (dir_ / "camera.yaml").string();
-  SaveCameraModel(CameraModel::FromFovy(640, 480, 42, X_BC), good);
+  const std::string good = WriteCamera("camera.yaml", 640, 480);
   r = Detect(image_ + " --camera " + good);
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -127,11 +131,7 @@ TEST_F(DetectCliTest, CameraFileProblems) {
 }
 
 TEST_F(DetectCliTest, DepthFileProblems) {
-  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
-  X_BC.translation() = Eigen::Vector3d(0.45, 0, 0.95);
-  X_BC.linear() << 0, -1, 0, -1, 0, 0, 0, 0, -1;
-  const std::string camera = (dir_ / "camera.yaml").string();
-  SaveCameraModel(CameraModel::FromFovy(640, 480, 42, X_BC), camera);
+  const std::string camera = WriteCamera("camera.yaml", 640, 480);
   const std::string depth = (dir_ / "depth.tiff").string();
   cv::imwrite(depth, cv::Mat(480, 640, CV_32F, cv::Scalar(0.95f)));
 
