@@ -1,14 +1,21 @@
 // Perception::Detect on a 640 x 480 frame drawn with OpenCV (white table with seeded noise and
 // shading, 8 red and blue bricks, distractors): pixel mode and with a camera; and the same with
-// the light changing every frame, so that the colour table is rebuilt each time.
+// the light changing every frame, so that the colour table is rebuilt each time. Then on frames
+// rendered by the simulator (MuJoCo, OSMesa) from the scene families, as `run` sees them.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <map>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 
 #include "brickkit/colour.hpp"
+#include "brickkit/offscreen_renderer.hpp"
+#include "brickkit/paths.hpp"
 #include "brickkit/perception.hpp"
+#include "brickkit/scene.hpp"
+#include "brickkit/sim_world.hpp"
 
 namespace {
 
@@ -98,5 +105,69 @@ void BM_DetectLightChangesEveryFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DetectLightChangesEveryFrame)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+// Rendered frames of one scene, seeds 5000-5007 (the accuracy test's seeds), with their
+// cameras; Detect runs on each in turn, with depth when the benchmark's argument is 1.
+struct RenderedFrames {
+  std::vector<cv::Mat> bgr, depth;
+  std::vector<CameraModel> cameras;
+};
+
+const RenderedFrames& Rendered(const std::string& scene) {
+  static std::map<std::string, RenderedFrames> cache;
+  auto [it, fresh] = cache.try_emplace(scene);
+  if (!fresh) return it->second;
+  const brickkit::SceneSpec spec =
+      brickkit::LoadSceneSpec(brickkit::ProjectPath("scenes/" + scene + ".yaml"));
+  for (uint64_t seed = 5000; seed < 5008; ++seed) {
+    brickkit::SimWorld sim(brickkit::GenerateWorld(spec, seed));
+    sim.Settle();
+    brickkit::OffscreenRenderer renderer(sim.model(), spec.camera.width, spec.camera.height);
+    cv::Mat bgr, depth;
+    renderer.Render(sim.model(), sim.data(), sim.camera_id(), &bgr, &depth);
+    brickkit::AddImageNoise(bgr, sim.world().noise_sigma, seed ^ 0x9e3779b97f4a7c15ULL);
+    it->second.bgr.push_back(bgr);
+    it->second.depth.push_back(depth);
+    it->second.cameras.push_back(sim.camera());
+  }
+  return it->second;
+}
+
+// Arguments: depth (0: colour only, 1: with depth); light (0: the frame's colour table is
+// already built, as in a run, where the cell's light holds from frame to frame; 1: each frame
+// is another scene's, under another light, so the table is rebuilt every time).
+void DetectRendered(benchmark::State& state, const std::string& scene) {
+  const RenderedFrames& frames = Rendered(scene);
+  const bool with_depth = state.range(0) != 0, light_changes = state.range(1) != 0;
+  brickkit::Perception perception;
+  size_t i = 0, bricks = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % frames.bgr.size();
+    const cv::Mat depth = with_depth ? frames.depth[k] : cv::Mat();
+    if (!light_changes) {
+      state.PauseTiming();
+      perception.Detect(frames.bgr[k], &frames.cameras[k], depth);
+      state.ResumeTiming();
+    }
+    const auto r = perception.Detect(frames.bgr[k], &frames.cameras[k], depth);
+    bricks += r.bricks.size();
+    benchmark::DoNotOptimize(r.bricks.data());
+  }
+  state.SetLabel(std::string(with_depth ? "rgb+depth" : "rgb") +
+                 (light_changes ? ", light changes" : ", steady light") + ", seeds 5000-5007");
+  state.counters["bricks_per_frame"] = double(bricks) / double(std::max<size_t>(1, i));
+}
+BENCHMARK_CAPTURE(DetectRendered, demo1_simple, std::string("demo1_simple"))
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK_CAPTURE(DetectRendered, lighting, std::string("lighting"))
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK_CAPTURE(DetectRendered, demo3_clutter, std::string("demo3_clutter"))
+    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
 
 }  // namespace

@@ -39,22 +39,34 @@ struct State {
   std::vector<Placed> rects;
   cv::Mat value;    // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
   double cost = 0;  // pixels missed + wrongly covered + covered twice
+  int parent = -1;  // a candidate's state before its last rectangle (value made if it is kept)
 };
 
 // The placement of a w x h rectangle inside search that gains most (uncovered blob pixels it
 // covers less the other pixels it covers); the gain.
 // sum: the integral image (CV_32S) of the value.
+// The first best in raster order. Each row is first reduced to its largest count (a loop the
+// compiler vectorises) and searched for it only when it beats the best so far.
 int BestPlacement(const cv::Mat& sum, const cv::Rect& search, int w, int h, cv::Rect* best) {
-  int best_gain = -1 << 30;
+  int best_count = -1;
+  const int x_end = search.x + search.width - w;  // last x, inclusive
   for (int y = search.y; y + h <= search.y + search.height; ++y) {
     const int* top = sum.ptr<int>(y);
     const int* bottom = sum.ptr<int>(y + h);
-    for (int x = search.x; x + w <= search.x + search.width; ++x) {
-      const int g = 2 * (bottom[x + w] - bottom[x] - top[x + w] + top[x]) - w * h;
-      if (g > best_gain) best_gain = g, *best = cv::Rect(x, y, w, h);
+    int row_best = -1;
+    for (int x = search.x; x <= x_end; ++x) {
+      row_best = std::max(row_best, bottom[x + w] - bottom[x] - top[x + w] + top[x]);
+    }
+    if (row_best <= best_count) continue;
+    best_count = row_best;
+    for (int x = search.x; x <= x_end; ++x) {
+      if (bottom[x + w] - bottom[x] - top[x + w] + top[x] == row_best) {
+        *best = cv::Rect(x, y, w, h);
+        break;
+      }
     }
   }
-  return best_gain;
+  return best_count < 0 ? -1 << 30 : 2 * best_count - w * h;
 }
 
 }  // namespace
@@ -88,8 +100,12 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     const cv::Rect extent = cv::boundingRect(canvas);
     const double canvas_area = cv::countNonZero(canvas);
     if (extent.area() == 0) continue;
+    // Rectangles are placed within a pixel of the extent: the search runs on that window.
+    const cv::Rect window =
+        cv::Rect(extent.x - 1, extent.y - 1, extent.width + 2, extent.height + 2) &
+        cv::Rect(0, 0, side, side);
     cv::Mat value;
-    cv::threshold(canvas, value, 0, 1, cv::THRESH_BINARY);
+    cv::threshold(canvas(window), value, 0, 1, cv::THRESH_BINARY);
     cv::Mat back;
     cv::invertAffineTransform(turn, back);
     for (int pad = 0; pad <= 2; ++pad) {
@@ -101,14 +117,15 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
           const int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
           sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
         }
-        const cv::Rect search(extent.x - 1, extent.y - 1, extent.width + 2, extent.height + 2);
+        const cv::Rect search(0, 0, window.width, window.height);
         std::vector<State> states(1);
         states[0].value = value;
         states[0].cost = canvas_area;
         for (int n = 1; n <= kMaxBricks; ++n) {
           std::vector<State> next;
           cv::Mat sum;
-          for (const State& st : states) {
+          for (size_t si = 0; si < states.size(); ++si) {
+            const State& st = states[si];
             cv::integral(st.value, sum, CV_32S);
             for (size_t mi = 0; mi < sizes.size(); ++mi) {
               const cv::Size& sz = sizes[mi];
@@ -116,6 +133,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
               cv::Rect r;
               const int gain = BestPlacement(sum, search, sz.width, sz.height, &r);
               if (gain <= 0) continue;
+              r += window.tl();  // in the canvas
               State t;
               t.rects = st.rects;
               const double cu = r.x + 0.5 * (r.width - 1), cv_ = r.y + 0.5 * (r.height - 1);
@@ -124,14 +142,17 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
                                  cv::Point2f(float(bk[0] * cu + bk[1] * cv_ + bk[2]),
                                              float(bk[3] * cu + bk[4] * cv_ + bk[5]))});
               t.cost = st.cost - gain;
-              t.value = st.value.clone();
-              t.value(r).setTo(0);
+              t.parent = int(si);
               next.push_back(std::move(t));
             }
           }
           std::sort(next.begin(), next.end(),
                     [](const State& x, const State& y) { return x.cost < y.cost; });
           if (next.size() > size_t(kBeam)) next.resize(kBeam);
+          for (State& st : next) {
+            st.value = states[st.parent].value.clone();
+            st.value(st.rects.back().r - window.tl()).setTo(0);
+          }
           for (const State& st : next) {
             const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
             if (n == 1) best_single = std::min(best_single, c);
