@@ -86,9 +86,14 @@ std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, doub
   double min_seam = std::max(8.0, 0.45 * std::sqrt(min_part_area * 2.0));
   // Hough's threshold below is at least 0.7 of this min_seam: fewer seam pixels, no line.
   if (cv::countNonZero(b.core) < static_cast<int>(0.7 * min_seam)) return {};
-  if (cv::findContours(blob, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE),
-      !b.contours.empty()) {
-    const cv::RotatedRect r = cv::minAreaRect(b.contours[0]);
+  cv::findContours(blob, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (!b.contours.empty()) {
+    // The blob's own outline, not a speck beside it (a part grown from seeds can hold both).
+    size_t largest = 0;
+    for (size_t i = 1; i < b.contours.size(); ++i) {
+      if (b.contours[i].size() > b.contours[largest].size()) largest = i;
+    }
+    const cv::RotatedRect r = cv::minAreaRect(b.contours[largest]);
     min_seam = std::max(min_seam, 0.4 * std::min(r.size.width, r.size.height));
   }
   std::vector<cv::Vec4i> lines;
