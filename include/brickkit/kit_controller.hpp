@@ -72,6 +72,9 @@ class KitController {
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;
+  // Whether the last frame's depth puts every point around pixel (u, v) on the bin itself: its
+  // floor, a wall's inner face or beyond the walls. False without depth.
+  bool OnBinSurface(double u, double v) const;
   // Up to the usual release height if the TCP is low over the bin (after a release), so that a
   // move to anywhere else cannot sweep the fingers through a wall. False if the arm stopped.
   bool RaiseOutOfBin(bool cobot, Report* report);

@@ -109,6 +109,34 @@ bool KitController::InBin(const Eigen::Vector2d& xy) const {
   return d.x() < cell_.bin_inner_half.x() + 0.005 && d.y() < cell_.bin_inner_half.y() + 0.005;
 }
 
+bool KitController::OnBinSurface(double u, double v) const {
+  const cv::Mat& depth = last_frame_.depth;
+  if (depth.empty()) return false;
+  const CameraModel& cam = last_frame_.camera;
+  // A brick lying in the bin shows its top 7.8 mm or more above the floor (a 1x2 on its side)
+  // and stands clear of the walls' planes. Within these margins a point is the bin's own.
+  constexpr double kFloor = 0.003, kWall = 0.002;  // m
+  constexpr int kReach = 2;                        // pixels around (u, v): a 5 x 5 window
+  const int cu = static_cast<int>(std::lround(u)), cv_ = static_cast<int>(std::lround(v));
+  int points = 0;
+  for (int y = cv_ - kReach; y <= cv_ + kReach; ++y) {
+    for (int x = cu - kReach; x <= cu + kReach; ++x) {
+      if (x < 0 || y < 0 || x >= depth.cols || y >= depth.rows) continue;
+      const double d = depth.at<float>(y, x);
+      if (!(d > 0)) return false;
+      const Eigen::Vector3d p_B =
+          cam.X_BC * Eigen::Vector3d((x - cam.cx) / cam.fx * d, (y - cam.cy) / cam.fy * d, d);
+      const Eigen::Vector2d inside =
+          cell_.bin_inner_half - (p_B.head<2>() - cell_.bin_centre).cwiseAbs();
+      const bool floor = p_B.z() < cell_.bin_floor_z + kFloor;
+      const bool wall_face = inside.minCoeff() < kWall;  // on an inner face, or past it
+      if (!floor && !wall_face) return false;
+      ++points;
+    }
+  }
+  return points > 0;
+}
+
 bool KitController::RaiseOutOfBin(bool cobot, Report* report) {
   const Eigen::Vector3d p = ForwardKinematics(chain_, backend_.arm->state().q).translation();
   const Eigen::Vector2d d = (p.head<2>() - cell_.bin_centre).cwiseAbs();
@@ -472,6 +500,9 @@ Order KitController::CountBin(const DetectionResult& detections,
     double area = 0;     // m^2 seen of it from above
     bool whole = false;  // a detection measured as one whole family member
   };
+  // Less than this (m^2) is not a brick: a few pixels of a shadow tinted a brick's colour. The
+  // smallest face of the family (a 1x2's end, 7.8 x 9.6 mm) shows more than twice as much.
+  constexpr double kNotABrick = 0.3e-4;
   const CameraModel& cam = last_frame_.camera;
   std::vector<Blob> blobs;
   for (const Brick& b : detections.bricks)
@@ -483,6 +514,7 @@ Order KitController::CountBin(const DetectionResult& detections,
   double largest_brick = 0;
   for (const BrickSize& s : StockedSizes(cell_.stock))
     largest_brick = std::max(largest_brick, s.length * s.width);
+  int bin_surface = 0;  // regions left out as the bin's own surface
   for (const Rejection& r : detections.rejected) {
     const auto p = cam.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
     if (!p || !InBin(p->head<2>())) continue;
@@ -498,7 +530,21 @@ Order KitController::CountBin(const DetectionResult& detections,
       }
       continue;
     }
+    // A smaller region of a brick colour that depth puts on the bin's floor or walls is the
+    // bin's surface under a coloured light (a wall's shadow, tinted), not a brick: regression
+    // 19090 counted 25 such specks as six fallen blue bricks.
+    if (OnBinSurface(r.u, r.v)) {
+      bin_surface += area >= kNotABrick;
+      continue;
+    }
     blobs.push_back({r.colour, p->head<2>(), area});
+  }
+  if (bin_surface > 0 && left_out != nullptr) {
+    const std::string note =
+        "regions of a brick colour that depth puts on the bin's floor or walls are not bricks: "
+        "not counted";
+    if (std::find(left_out->begin(), left_out->end(), note) == left_out->end())
+      left_out->push_back(note);
   }
   // Single-link groups per colour: a blob joins every group it is near (merging them).
   std::vector<int> group(blobs.size());
@@ -534,9 +580,6 @@ Order KitController::CountBin(const DetectionResult& detections,
   // (two that came up together land as one blob): each brick's worth of area counts.
   constexpr double kSecondBrick = 1.6;  // area ratio; a tilted brick shows up to ~1.3x
   Order found;
-  // Less than this (m^2) is not a brick: a few pixels of a shadow tinted a brick's colour. The
-  // smallest face of the family (a 1x2's end, 7.8 x 9.6 mm) shows more than twice as much.
-  constexpr double kNotABrick = 0.3e-4;
   // Each brick let go is matched to one group at most, and each group to one brick, nearest
   // pairs first: a brick that slid from its slot towards a neighbour's is not taken for that
   // neighbour (regression 14186: a 2x6 ended 4 cm from a 2x3's slot and counted as two 2x3).

@@ -254,5 +254,17 @@ TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
   ExpectRightKit(r, order);
 }
 
+// Regression seed 19090: under a blue-tinted light, the shadows the walls cast on the bin's
+// floor and the walls' faces show 25 specks of "blue". Each was taken for a piece of a fallen
+// brick, and the count read 7 blue for 1. Depth puts them on the bin's floor and walls, so
+// they are left out, with a warning.
+TEST(Kitting, SpecksOnTheBinsFloorAndWallsAreNotBricks) {
+  const Order order = {{"red", 2}, {"blue", 1}};
+  const KitRun r = Kit("regression", 19090, order);
+  EXPECT_TRUE(Warned(r.report, "on the bin's floor or walls are not bricks"))
+      << "the scene no longer shows the specks: this test needs another seed";
+  ExpectRightKit(r, order);
+}
+
 }  // namespace
 }  // namespace brickkit
