@@ -709,6 +709,18 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
       double largest_area = 0;
       for (const FamilyMember& s : cfg.family)
         largest_area = std::max(largest_area, s.length * s.width);
+      // A rectangle whose sides are a row of bricks' but that was not split as one (not
+      // clean enough, or something taller beside it) is touching bricks all the same:
+      // reported, not graspable, so that the controller can push them apart (regression
+      // 19114: two red 2x4 end to end, fill 0.82 after a push, were rejected, and the red
+      // ordered was never picked).
+      if (flat && fill >= 0.75 && !DecomposeRow(cfg.family, length, width, 1).empty()) {
+        brick.graspable = false;
+        brick.note = "touching bricks not split";
+        brick.score = std::clamp(fill, 0.0, 1.0) * 0.5 * 0.6;
+        ctx.result->bricks.push_back(brick);
+        return;
+      }
       if (length * width < 0.5 * largest_area * 3) {
         return reject("size " + Mm(length) + " x " + Mm(width) + " mm matches no brick");
       }

@@ -182,7 +182,8 @@ bool NotABrick(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
   if (r.bricks.size() == n_bricks + 1 && r.rejected.size() == n_rejected) {
     const std::string& note = r.bricks.back().note;
     return !r.bricks.back().graspable &&
-           (note.rfind("connected shape, not", 0) == 0 || note.rfind("larger than any", 0) == 0);
+           (note.rfind("connected shape, not", 0) == 0 || note.rfind("larger than any", 0) == 0 ||
+            note.rfind("touching bricks not split", 0) == 0);
   }
   if (r.bricks.size() == n_bricks && r.rejected.size() == n_rejected + 1) {
     const std::string& why = r.rejected.back().reason;

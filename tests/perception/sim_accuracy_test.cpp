@@ -310,5 +310,26 @@ TEST(SimFrames, ATallRedToolIsNoRowOfBricksInDepth) {
   EXPECT_TRUE(rejected);
 }
 
+// Clutter seed 101: two blue 2x4 lie side by side, a 32 x 32 mm square that is two 2x4, four
+// 2x2 or a 2x4 and two 2x2. Too ragged to be split by size and matching no brick, it was
+// rejected as no brick, so the controller could not push it apart. It is reported as touching
+// bricks, not graspable.
+TEST(SimFrames, TwoBricksSideBySideAreTouchingBricksNotNoBrick) {
+  const Rendered f = Render("scenes/demo3_clutter.yaml", 101);
+  std::vector<const nlohmann::json*> pair;
+  for (const auto& b : f.truth["bricks"])
+    if (b["colour"] == "blue" && std::hypot(double(b["u"]) - 279, double(b["v"]) - 220) < 10)
+      pair.push_back(&b);
+  ASSERT_EQ(pair.size(), 2u) << "the scene no longer has the pair: this test needs another seed";
+  Perception perception;
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  const Brick* blob = Near(r, "blue", 279, 220, 8);
+  ASSERT_NE(blob, nullptr);
+  EXPECT_FALSE(blob->graspable);
+  EXPECT_EQ(blob->note.rfind("touching bricks not split", 0), 0u) << blob->note;
+  for (const Rejection& j : r.rejected)
+    EXPECT_FALSE(j.colour == "blue" && std::hypot(j.u - 279, j.v - 220) < 10) << j.reason;
+}
+
 }  // namespace
 }  // namespace brickkit
