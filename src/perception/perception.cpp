@@ -164,18 +164,6 @@ bool IsConnectedShape(const std::vector<cv::Mat>& parts,
   return false;
 }
 
-// Whether every part matches a family brick and fills its rectangle like one (a row of bricks
-// or a brick, kRowFill): a split the cluster fit would only repeat, at 40% of a clutter
-// frame's detect time.
-bool AllCleanBricks(const perception::BlobContext& ctx, const std::vector<cv::Mat>& parts,
-                    const cv::Rect& box, std::vector<std::vector<cv::Point>>& contours) {
-  for (const cv::Mat& p : parts) {
-    const perception::PartMatch m = perception::FamilyMatchOfPart(ctx, p, box, contours);
-    if (m.member < 0 || m.fill < kRowFill) return false;
-  }
-  return true;
-}
-
 // Whether AnalysePart found no graspable brick in a part because of its size or shape (it
 // added a rejection of that kind, or one brick flagged as touching bricks not split).
 bool NotABrick(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
@@ -350,7 +338,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
         // of family bricks sharing a yaw; the split's parts are measured when no fit is clearly
         // better than one brick or another fit is as good (clutter recall 0.870 -> 0.905 on
         // seeds 10040-10079, 0.872 -> 0.882 on 100-139; yaw p95 5.7 -> 2.4 deg on 100-139).
-        if (camera && parts.size() > 1 && !AllCleanBricks(ctx, parts, box, ws.part_contours)) {
+        if (camera && parts.size() > 1) {
           const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
           RefitAsCluster(ctx, config_.colours[k].name, ws.blob, box, scale, config_.family,
                          n_bricks, n_rejected, ws.part_contours);
