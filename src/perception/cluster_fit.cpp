@@ -43,10 +43,9 @@ struct State {
 };
 
 // The placement of a w x h rectangle inside search that gains most (uncovered blob pixels it
-// covers less the other pixels it covers); the gain.
-// sum: the integral image (CV_32S) of the value.
-// The first best in raster order. Each row is first reduced to its largest count (a loop the
-// compiler vectorises) and searched for it only when it beats the best so far.
+// covers less the other pixels it covers), the first in raster order; the gain.
+// sum: the integral image (CV_32S) of the value. Each row is first reduced to its largest
+// count (GCC vectorises that loop at -O3) and searched for it only when it beats the best.
 int BestPlacement(const cv::Mat& sum, const cv::Rect& search, int w, int h, cv::Rect* best) {
   int best_count = -1;
   const int x_end = search.x + search.width - w;  // last x, inclusive

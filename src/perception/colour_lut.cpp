@@ -106,54 +106,39 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
   core_.assign(size_t{1} << (3 * kBits), 0);
   const double step = 256.0 / kLevels;
   const std::vector<FastClass> fast = FastClasses(classes, RefHues(classes));
-  // One row of the cube (qb, qg fixed, every qr) at a time, as arrays: each loop below runs
-  // the same arithmetic on every cell of the row, without branches, and is vectorised.
-  constexpr int n = kLevels;
-  double lin[3][n];
-  for (int c = 0; c < 3; ++c) {
-    for (int q = 0; q < n; ++q) lin[c][q] = (q + 0.5) * step / 255.0 * gains_rgb[c];
-  }
   for (int qb = 0; qb < kLevels; ++qb) {
     for (int qg = 0; qg < kLevels; ++qg) {
-      double ux[n], uy[n], value[n], cos_grey[n], opponent[n], best_cos[n];
-      int label[n];
-      for (int qr = 0; qr < n; ++qr) {
+      for (int qr = 0; qr < kLevels; ++qr) {
         // The centre of the quantisation cell, scaled to [0, 1] and white-balanced.
         // Clipped like a sensor: a blown-out highlight stays white after the gains.
-        const double r = std::min(1.0, lin[0][qr]);
-        const double g = std::min(1.0, lin[1][qg]);
-        const double b = std::min(1.0, lin[2][qb]);
+        const double r = std::min(1.0, (qr + 0.5) * step / 255.0 * gains_rgb[0]);
+        const double g = std::min(1.0, (qg + 0.5) * step / 255.0 * gains_rgb[1]);
+        const double b = std::min(1.0, (qb + 0.5) * step / 255.0 * gains_rgb[2]);
+        const int index = (qb << (2 * kBits)) | (qg << kBits) | qr;
         // As ToHueChroma: the opponent components and the cosine of the angle to grey.
         const double x = r - 0.5 * (g + b), y = (std::sqrt(3.0) / 2.0) * (g - b);
-        const double opp = std::sqrt(x * x + y * y);
+        // Not std::hypot: its overflow care was a quarter of the build (callgrind); x, y <= 1 here.
+        const double opponent = std::sqrt(x * x + y * y);
         const double norm = std::sqrt(r * r + g * g + b * b);
-        value[qr] = std::max(r, std::max(g, b));
-        cos_grey[qr] = std::clamp((r + g + b) / (std::sqrt(3.0) * norm), -1.0, 1.0);
+        const double value = std::max({r, g, b});
+        const double cos_grey = std::clamp((r + g + b) / (std::sqrt(3.0) * norm), -1.0, 1.0);
         // The hue's unit vector; a grey has hue 0 (atan2(0, 0)).
-        const double safe = opp > 0 ? opp : 1.0;
-        ux[qr] = opp > 0 ? x / safe : 1.0;
-        uy[qr] = opp > 0 ? y / safe : 0.0;
-        opponent[qr] = opp;
-        label[qr] = 0;
-        best_cos[qr] = -2;
-      }
-      for (size_t i = 0; i < fast.size(); ++i) {
-        const FastClass& c = fast[i];
-        for (int qr = 0; qr < n; ++qr) {
-          const double cos_hue = ux[qr] * c.ref_x + uy[qr] * c.ref_y;
-          const bool pass = value[qr] >= c.min_value && cos_grey[qr] <= c.cos_min_chroma &&
-                            !(value[qr] < c.dark_value && cos_grey[qr] > c.cos_dark_min_chroma) &&
-                            cos_hue >= c.cos_hue_tolerance && cos_hue > best_cos[qr];
-          best_cos[qr] = pass ? cos_hue : best_cos[qr];
-          label[qr] = pass ? static_cast<int>(i) + 1 : label[qr];
+        const double ux = opponent > 0 ? x / opponent : 1.0, uy = opponent > 0 ? y / opponent : 0.0;
+        int label = 0;
+        double best_cos = -2;
+        for (size_t i = 0; i < fast.size(); ++i) {
+          const FastClass& c = fast[i];
+          if (value < c.min_value || cos_grey > c.cos_min_chroma) continue;
+          if (value < c.dark_value && cos_grey > c.cos_dark_min_chroma) continue;
+          const double cos_hue = ux * c.ref_x + uy * c.ref_y;
+          if (cos_hue >= c.cos_hue_tolerance && cos_hue > best_cos) {
+            best_cos = cos_hue;
+            label = static_cast<int>(i) + 1;
+          }
         }
-      }
-      const int row = (qb << (2 * kBits)) | (qg << kBits);
-      for (int qr = 0; qr < n; ++qr) {
-        const int l = label[qr];
-        table_[row + qr] = static_cast<uint8_t>(l);
-        core_[row + qr] = l > 0 && cos_grey[qr] <= fast[l - 1].cos_core_min_chroma;
-        opponent_[row + qr] = static_cast<uint8_t>(std::min(255.0, 255.0 * opponent[qr] + 0.5));
+        table_[index] = static_cast<uint8_t>(label);
+        core_[index] = label > 0 && cos_grey <= fast[label - 1].cos_core_min_chroma;
+        opponent_[index] = static_cast<uint8_t>(std::min(255.0, 255.0 * opponent + 0.5));
       }
     }
   }
