@@ -54,6 +54,58 @@ double TopHeightFromDepth(const cv::Mat& depth, const CameraModel& camera, const
   return z[q];
 }
 
+// The part grown in depth: the pixels of box whose point in B lies within kTopBand of z_top
+// and that the colour table gives to no other class, connected to the part. A brick's top in
+// a shadow or under a dim coloured light loses its colour towards its edges, not its height.
+constexpr double kTopBand = 0.0025;  // m
+cv::Mat GrowInDepth(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
+                    double z_top) {
+  const CameraModel& cam = *ctx.camera;
+  // The part's class: the most common label among its pixels.
+  std::array<int, 256> votes{};
+  cv::Mat allowed(part.size(), CV_8U);
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const uint8_t* p = ctx.bgr.ptr<uint8_t>(box.y + y) + 3 * box.x;
+    for (int x = 0; x < part.cols; ++x, p += 3)
+      if (m[x]) ++votes[ctx.labels[ColourLut::Index(p[0], p[1], p[2])]];
+  }
+  votes[0] = 0;
+  const int label = int(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* p = ctx.bgr.ptr<uint8_t>(box.y + y) + 3 * box.x;
+    const float* d = ctx.depth.ptr<float>(box.y + y) + box.x;
+    uint8_t* a = allowed.ptr<uint8_t>(y);
+    for (int x = 0; x < part.cols; ++x, p += 3) {
+      const int l = ctx.labels[ColourLut::Index(p[0], p[1], p[2])];
+      a[x] = 0;
+      if ((l != 0 && l != label) || !(d[x] > 0) || !std::isfinite(d[x])) continue;
+      const double u = box.x + x, v = box.y + y;
+      const Eigen::Vector3d p_C((u - cam.cx) / cam.fx * d[x], (v - cam.cy) / cam.fy * d[x], d[x]);
+      a[x] = std::abs((cam.X_BC * p_C).z() - z_top) < kTopBand ? 255 : 0;
+    }
+  }
+  allowed |= part;
+  cv::Mat labels;
+  const int n = cv::connectedComponents(allowed, labels, 4, CV_32S);
+  std::vector<bool> keep(n, false);
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < part.cols; ++x)
+      if (m[x]) keep[l[x]] = true;
+  }
+  cv::Mat grown = cv::Mat::zeros(part.size(), CV_8U);
+  for (int y = 0; y < part.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uint8_t* g = grown.ptr<uint8_t>(y);
+    for (int x = 0; x < part.cols; ++x)
+      if (l[x] > 0 && keep[l[x]]) g[x] = 255;
+  }
+  Open(grown, grown, RowKernel::Rect(3, 3));
+  return grown;
+}
+
 // Occlusion in depth: the share of the ring just outside the part (2 px) whose height in B is
 // above z_above. A brick's ring is table, its own side faces and shadow, or a neighbour of at
 // most a brick's height more (one stacked, one on its side: under 1.5 cm).
@@ -722,6 +774,34 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         return;
       }
       if (length * width < 0.5 * largest_area * 3) {
+        // Smaller than a brick in colour, perhaps not in depth (lighting seed 13022: a blue
+        // 2x2 in a dim light measured 13.9 x 11.0 mm from its colour).
+        if (depth_top && flat && (kind == PartKind::kWhole || kind == PartKind::kSplit)) {
+          const cv::Mat grown = GrowInDepth(ctx, part, box, z_top);
+          if (cv::countNonZero(grown) > 1.15 * area) {
+            const size_t n_bricks = ctx.result->bricks.size();
+            const size_t n_rejected = ctx.result->rejected.size();
+            AnalysePart(ctx, colour, grown, box, PartKind::kGrownInDepth, contours);
+            // One brick of the family, and not one already found (another piece of a split
+            // can grow over it).
+            auto found_before = [&](const Brick& b) {
+              for (size_t i = 0; i < n_bricks; ++i) {
+                const Brick& o = ctx.result->bricks[i];
+                if (o.colour == b.colour && (o.centre_B - b.centre_B).norm() < 0.5 * b.width)
+                  return true;
+              }
+              return false;
+            };
+            if (ctx.result->bricks.size() == n_bricks + 1 &&
+                !ctx.result->bricks.back().size.empty() &&
+                !found_before(ctx.result->bricks.back())) {
+              ctx.result->bricks.back().note = "grown in depth";
+              return;
+            }
+            ctx.result->bricks.resize(n_bricks);
+            ctx.result->rejected.resize(n_rejected);
+          }
+        }
         return reject("size " + Mm(length) + " x " + Mm(width) + " mm matches no brick");
       }
       // A clean bar longer than any brick and wider than any brick's width is no row of

@@ -40,8 +40,9 @@ struct BlobContext {
 // How a part came out of its blob: the whole blob, one of several split bricks, one brick of
 // a cluster fitted as a union of family rectangles (its shape already checked: the fill test
 // is not made again on its thin, staircase-edged mask), or a whole blob whose parts meet at
-// right angles (an L or T of connected bricks: one object).
-enum class PartKind { kWhole, kSplit, kFitted, kConnected };
+// right angles (an L or T of connected bricks: one object), or a part grown to the pixels
+// at its top's height in depth (its colour lost at the edges: see AnalysePart).
+enum class PartKind { kWhole, kSplit, kFitted, kConnected, kGrownInDepth };
 
 // With a camera: the family member whose top face matches the part's rectangle (within the
 // config's size tolerance) on the table at brick-top height, or -1 (always without a camera);

@@ -164,6 +164,23 @@ bool IsConnectedShape(const std::vector<cv::Mat>& parts,
   return false;
 }
 
+// A brick grown in depth from one piece of a split blob covers the other pieces of it: they
+// are dropped (lighting seed 10061: a blue 2x3 cut into a 2x2 and a sliver, the sliver grown
+// back to the 2x3). bricks from `first` on are one blob's.
+void DropPiecesOfGrownBricks(std::vector<Brick>& bricks, size_t first) {
+  std::vector<Brick> grown;
+  for (size_t i = first; i < bricks.size(); ++i)
+    if (bricks[i].note == "grown in depth") grown.push_back(bricks[i]);
+  if (grown.empty()) return;
+  auto covered = [&](const Brick& b) {
+    if (b.note == "grown in depth" || !b.has_pose) return false;
+    for (const Brick& g : grown)
+      if ((b.centre_B - g.centre_B).norm() < 0.5 * g.length) return true;
+    return false;
+  };
+  bricks.erase(std::remove_if(bricks.begin() + first, bricks.end(), covered), bricks.end());
+}
+
 // Whether AnalysePart found no graspable brick in a part because of its size or shape (it
 // added a rejection of that kind, or one brick flagged as touching bricks not split).
 bool NotABrick(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
@@ -344,6 +361,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
                          n_bricks, n_rejected, ws.part_contours);
           if (result.bricks.size() > n_bricks) continue;
         }
+        const size_t blob_bricks = result.bricks.size();
         for (const cv::Mat& part : parts) {
           const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
           perception::AnalysePart(
@@ -355,6 +373,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
                            n_rejected, ws.part_contours);
           }
         }
+        DropPiecesOfGrownBricks(result.bricks, blob_bricks);
       }
     }
   }

@@ -134,10 +134,12 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // (seeds 5000-5009): clutter recall 0.937, precision 0.957 (0.989 with depth), centre p95
   // 7.8 mm, yaw p95 2.01 deg; lighting recall 0.984, precision 0.955 (0.984 with depth),
   // centre p95 0.57 mm (0.47), yaw p95 2.21 deg. Clutter's centre is set by touching bricks
-  // whose silhouette has several tilings (the issue 3 note has the ceiling).
+  // whose silhouette has several tilings (the issue 3 note has the ceiling). With bricks grown
+  // in depth, lighting with depth finds all 63 (recall 1.000, precision 1.000), one of them
+  // measured from its grown top face: centre p95 0.77 mm.
   if (scene == "scenes/demo3_clutter.yaml") return {0.90, with_depth ? 0.96 : 0.93, 0.0085, 2.6};
   if (scene == "scenes/lighting.yaml")
-    return {0.97, with_depth ? 0.96 : 0.93, with_depth ? 0.0007 : 0.0008, 2.6};
+    return {with_depth ? 0.99 : 0.97, with_depth ? 0.98 : 0.93, with_depth ? 0.0009 : 0.0008, 2.6};
   return {};
 }
 
@@ -329,6 +331,33 @@ TEST(SimFrames, TwoBricksSideBySideAreTouchingBricksNotNoBrick) {
   EXPECT_EQ(blob->note.rfind("touching bricks not split", 0), 0u) << blob->note;
   for (const Rejection& j : r.rejected)
     EXPECT_FALSE(j.colour == "blue" && std::hypot(j.u - 279, j.v - 220) < 10) << j.reason;
+}
+
+// Lighting seed 13022: a blue 2x2 in a dim light keeps its colour only towards its middle.
+// Measured at its top in depth, the colour's blob is 13.9 x 11.0 mm and was rejected as no
+// brick; its top face is at a brick's height out to its edges, and grown to those pixels it
+// is the 2x2, 15.5 mm square, within a millimetre of where it lies.
+TEST(SimFrames, ABrickDimmedAtItsEdgesIsGrownToItsTopInDepth) {
+  const Rendered f = Render("scenes/lighting.yaml", 13022);
+  const nlohmann::json* truth = nullptr;
+  for (const auto& t : f.truth["bricks"])
+    if (t["colour"] == "blue" && std::hypot(double(t["u"]) - 171, double(t["v"]) - 148) < 3)
+      truth = &t;
+  ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
+  Perception perception;
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  const Brick* b = Near(r, "blue", 171, 148, 6);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(b->note, "grown in depth");
+  EXPECT_EQ(b->size, "2x2");
+  EXPECT_TRUE(b->graspable);
+  EXPECT_NEAR(b->length, 0.0158, 0.0015);
+  EXPECT_NEAR(b->width, 0.0158, 0.0015);
+  EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.001);
+  EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.001);
+  EXPECT_EQ(std::count_if(r.bricks.begin(), r.bricks.end(),
+                          [](const Brick& o) { return std::hypot(o.u - 171, o.v - 148) < 15; }),
+            1);
 }
 
 }  // namespace
