@@ -647,6 +647,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     double z_top = cfg.table.z + TypicalHeight(cfg.family);
     bool depth_top = false;      // z_top measured in depth, not assumed
     bool partly_hidden = false;  // something taller along part of its outline (depth)
+    bool mostly_hidden = false;  // along most of it
     if (!ctx.depth.empty()) {
       const double z = TopHeightFromDepth(ctx.depth, cam, part, box);
       if (std::isfinite(z) && z > cfg.table.z + 0.002) z_top = z, depth_top = true;
@@ -656,7 +657,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
       // hand's width from the brick's centre); partly, it is noted and not read as a row.
       if (depth_top && kind != PartKind::kConnected) {
         const double covered = CoveredShare(ctx.depth, cam, part, box, z_top + kCoverRise);
-        if (covered >= kMostlyHidden) return reject("mostly hidden: something taller lies over it");
+        mostly_hidden = covered >= kMostlyHidden;
         if (covered >= kPartlyHidden) partly_hidden = true;
       }
     }
@@ -686,6 +687,18 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
       length -= std::abs(s.dot(a));
       width -= std::abs(s.dot(b));
       if (width > length) std::swap(width, length);
+    }
+    // A part mostly ringed by something taller is a piece of a hidden brick, unless it is
+    // already the family's largest brick: that one is whole, lying along the taller thing
+    // (lighting seed 14030: a red 2x6 beside a forearm, 38% of its ring above it).
+    if (mostly_hidden) {
+      const FamilyMember* largest = nullptr;
+      for (const FamilyMember& f : cfg.family)
+        if (!largest || f.length * f.width > largest->length * largest->width) largest = &f;
+      const bool whole =
+          largest && std::abs(length - largest->length) <= cfg.size_tolerance * largest->length &&
+          std::abs(width - largest->width) <= cfg.size_tolerance * largest->width;
+      if (!whole) return reject("mostly hidden: something taller lies over it");
     }
     double yaw = std::atan2(axis_B.y(), axis_B.x());
     if (yaw < 0) yaw += M_PI;

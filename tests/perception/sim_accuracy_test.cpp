@@ -360,5 +360,18 @@ TEST(SimFrames, ABrickDimmedAtItsEdgesIsGrownToItsTopInDepth) {
             1);
 }
 
+// Lighting seed 14030: a red 2x6 lies along a forearm, wholly seen, 38% of its ring above it
+// in depth. It was rejected as mostly hidden, as a piece of a brick under an arm is; the
+// family's largest brick is no piece of a larger one, so it is kept, noted.
+TEST(SimFrames, TheLargestBrickBesideAnArmIsWholeNotHidden) {
+  const Rendered f = Render("scenes/lighting.yaml", 14030);
+  Perception perception;
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  const Brick* b = Near(r, "red", 187, 320, 6);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(b->size, "2x6");
+  EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
+}
+
 }  // namespace
 }  // namespace brickkit
