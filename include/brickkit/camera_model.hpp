@@ -29,6 +29,10 @@ struct CameraModel {
 
   // Unit direction, in B, of the ray through pixel (u, v).
   Eigen::Vector3d RayDirection_B(double u, double v) const;
+
+  // The point in B seen at pixel (u, v) when a depth image gives `depth` there: the distance
+  // along the optical axis (z in the camera frame), m.
+  Eigen::Vector3d PointAtDepth_B(double u, double v, double depth) const;
 };
 
 // The optical frame of a camera at `eye` looking at `target`, with the image's up direction

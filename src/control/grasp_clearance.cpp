@@ -18,8 +18,7 @@ std::optional<double> SurfaceZ(const Frame& frame, const Eigen::Vector2d& xy) {
   const double d = frame.depth.at<float>(v, u);
   if (!(d > 0)) return std::nullopt;
   // The surface seen through that pixel, back along the ray to its depth.
-  const Eigen::Vector3d p_C((u - c.cx) / c.fx * d, (v - c.cy) / c.fy * d, d);
-  return (c.X_BC * p_C).z();
+  return c.PointAtDepth_B(u, v, d).z();
 }
 
 constexpr double kStep = 0.0015;  // m, about a pixel here

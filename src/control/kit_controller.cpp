@@ -90,8 +90,7 @@ bool KitController::HazardIn(const Frame& f) const {
     for (int u = 0; u < f.depth.cols; u += kStep) {
       const double d = row[u];
       if (!(d > 0.05)) continue;
-      const Eigen::Vector3d p_C((u - c.cx) / c.fx * d, (v - c.cy) / c.fy * d, d);
-      const Eigen::Vector3d p = c.X_BC * p_C;
+      const Eigen::Vector3d p = c.PointAtDepth_B(u, v, d);
       if (p.z() < cell_.hazard_height || p.z() > 1.0) continue;
       if (!InFence(cell_, p.head<2>())) continue;
       bool own_arm = false;
@@ -124,8 +123,7 @@ bool KitController::OnBinSurface(double u, double v) const {
       if (x < 0 || y < 0 || x >= depth.cols || y >= depth.rows) continue;
       const double d = depth.at<float>(y, x);
       if (!(d > 0)) return false;
-      const Eigen::Vector3d p_B =
-          cam.X_BC * Eigen::Vector3d((x - cam.cx) / cam.fx * d, (y - cam.cy) / cam.fy * d, d);
+      const Eigen::Vector3d p_B = cam.PointAtDepth_B(x, y, d);
       const Eigen::Vector2d inside =
           cell_.bin_inner_half - (p_B.head<2>() - cell_.bin_centre).cwiseAbs();
       const bool floor = p_B.z() < cell_.bin_floor_z + kFloor;

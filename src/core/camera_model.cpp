@@ -36,6 +36,10 @@ std::optional<Eigen::Vector2d> CameraModel::Project(const Eigen::Vector3d& p_B) 
   return Eigen::Vector2d(fx * p_C.x() / p_C.z() + cx, fy * p_C.y() / p_C.z() + cy);
 }
 
+Eigen::Vector3d CameraModel::PointAtDepth_B(double u, double v, double depth) const {
+  return X_BC * Eigen::Vector3d((u - cx) / fx * depth, (v - cy) / fy * depth, depth);
+}
+
 Eigen::Vector3d CameraModel::RayDirection_B(double u, double v) const {
   const Eigen::Vector3d d_C((u - cx) / fx, (v - cy) / fy, 1.0);
   return (X_BC.linear() * d_C).normalized();

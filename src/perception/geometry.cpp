@@ -41,10 +41,7 @@ double TopHeightFromDepth(const cv::Mat& depth, const CameraModel& camera, const
     const float* d = depth.ptr<float>(box.y + y) + box.x;
     for (int x = 0; x < part.cols; x += 2) {
       if (!m[x] || !(d[x] > 0) || !std::isfinite(d[x])) continue;
-      const double u = box.x + x, v = box.y + y;
-      const Eigen::Vector3d p_C((u - camera.cx) / camera.fx * d[x],
-                                (v - camera.cy) / camera.fy * d[x], d[x]);
-      z.push_back((camera.X_BC * p_C).z());
+      z.push_back(camera.PointAtDepth_B(box.x + x, box.y + y, d[x]).z());
     }
   }
   if (z.size() < 3) return std::nan("");
@@ -80,9 +77,8 @@ cv::Mat GrowInDepth(const BlobContext& ctx, const cv::Mat& part, const cv::Rect&
       const int l = ctx.labels[ColourLut::Index(p[0], p[1], p[2])];
       a[x] = 0;
       if ((l != 0 && l != label) || !(d[x] > 0) || !std::isfinite(d[x])) continue;
-      const double u = box.x + x, v = box.y + y;
-      const Eigen::Vector3d p_C((u - cam.cx) / cam.fx * d[x], (v - cam.cy) / cam.fy * d[x], d[x]);
-      a[x] = std::abs((cam.X_BC * p_C).z() - z_top) < kTopBand ? 255 : 0;
+      a[x] =
+          std::abs(cam.PointAtDepth_B(box.x + x, box.y + y, d[x]).z() - z_top) < kTopBand ? 255 : 0;
     }
   }
   allowed |= part;
@@ -130,11 +126,8 @@ double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::M
     const float* d = depth.ptr<float>(box.y + y) + box.x;
     for (int x = 0; x < part.cols; ++x) {
       if (!r[x] || m[x] || !(d[x] > 0) || !std::isfinite(d[x])) continue;
-      const double u = box.x + x, v = box.y + y;
-      const Eigen::Vector3d p_C((u - camera.cx) / camera.fx * d[x],
-                                (v - camera.cy) / camera.fy * d[x], d[x]);
       ++n;
-      above += (camera.X_BC * p_C).z() > z_above;
+      above += camera.PointAtDepth_B(box.x + x, box.y + y, d[x]).z() > z_above;
     }
   }
   return n ? double(above) / n : 0.0;

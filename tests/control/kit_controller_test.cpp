@@ -183,6 +183,15 @@ TEST(Kitting, ALostLinkStopsTheRunWhenReconnectingIsOff) {
 // slot. Its pieces are one fallen brick, weighed against the largest stocked brick (regression
 // 12062 had a 2x6 leaning on a wall, seen as a 1x4 and a 1x2, counted as two). That seed no
 // longer drops its 2x6 since pushes changed; here the drop is injected late in the transfer.
+// A right kit from regression seed `seed` whose bin count left something of a brick colour
+// out, saying so in a warning that holds `warning`.
+void ExpectRightKitLeavingOut(uint64_t seed, const Order& order, const std::string& warning) {
+  const KitRun r = Kit("regression", seed, order);
+  EXPECT_TRUE(Warned(r.report, warning))
+      << "the scene no longer shows what is left out: this test needs another seed";
+  ExpectRightKit(r, order);
+}
+
 TEST(Kitting, ABrickThatFellIntoTheBinCountsOnce) {
   const Order order = {{"red", 1}, {"blue", 2}};
   const KitRun r = Kit("regression", 12062, order, "drop:5");
@@ -247,11 +256,7 @@ TEST(Kitting, AnEndToEndProbeMovesOnlyOneBrickOfAPair) {
 // blue and was counted as ten blue bricks, stopping a right kit. A region four times the
 // largest brick is left out of the count, with a warning.
 TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
-  const Order order = {{"red", 1}, {"blue", 2}};
-  const KitRun r = Kit("regression", 17119, order);
-  EXPECT_TRUE(Warned(r.report, "in the bin is not bricks"))
-      << "the scene no longer shows the region: this test needs another seed";
-  ExpectRightKit(r, order);
+  ExpectRightKitLeavingOut(17119, {{"red", 1}, {"blue", 2}}, "in the bin is not bricks");
 }
 
 // Regression seed 19090: under a blue-tinted light, the shadows the walls cast on the bin's
@@ -259,11 +264,8 @@ TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
 // brick, and the count read 7 blue for 1. Depth puts them on the bin's floor and walls, so
 // they are left out, with a warning.
 TEST(Kitting, SpecksOnTheBinsFloorAndWallsAreNotBricks) {
-  const Order order = {{"red", 2}, {"blue", 1}};
-  const KitRun r = Kit("regression", 19090, order);
-  EXPECT_TRUE(Warned(r.report, "on the bin's floor or walls are not bricks"))
-      << "the scene no longer shows the specks: this test needs another seed";
-  ExpectRightKit(r, order);
+  ExpectRightKitLeavingOut(19090, {{"red", 2}, {"blue", 1}},
+                           "on the bin's floor or walls are not bricks");
 }
 
 }  // namespace

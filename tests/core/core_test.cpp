@@ -44,6 +44,9 @@ TEST(CameraModel, BackProjectionInvertsProjection) {
     const Eigen::Vector2d px = *c.Project(p);
     const Eigen::Vector3d back = *c.BackProjectToPlane(px.x(), px.y(), p.z());
     EXPECT_LT((back - p).norm(), 1e-9);
+    // The same point from its pixel and its depth (z in the camera frame).
+    const double depth = (c.X_BC.inverse() * p).z();
+    EXPECT_LT((c.PointAtDepth_B(px.x(), px.y(), depth) - p).norm(), 1e-9);
   }
 }
 
