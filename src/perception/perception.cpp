@@ -227,6 +227,71 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   r.rejected.insert(r.rejected.end(), kept_rejected.begin(), kept_rejected.end());
 }
 
+// 5. Split a blob of one colour into touching bricks, then fit, measure and check each part.
+void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, const cv::Mat& blob,
+                 const cv::Rect& box, perception::SplitBuffers& split,
+                 std::vector<std::vector<cv::Point>>& contours) {
+  DetectionResult& r = *ctx.result;
+  // With a camera, a split none of whose parts is a brick is refused when the blob is
+  // a brick or a clean rectangle (a row of bricks, measured whole in AnalysePart): the
+  // valley between the stud rows of a 2x6 is not a seam between two (non-existent) 1x6.
+  perception::SplitCheck keep_split;
+  if (ctx.camera) {
+    keep_split = [&](const cv::Mat& whole, const std::vector<cv::Mat>& pieces) {
+      for (const cv::Mat& p : pieces) {
+        if (perception::FamilyMatchOfPart(ctx, p, box, contours).member >= 0) return true;
+      }
+      const perception::PartMatch m = perception::FamilyMatchOfPart(ctx, whole, box, contours);
+      return m.member < 0 && m.fill < kRowFill;
+    };
+  }
+  const std::vector<cv::Mat> parts =
+      perception::SplitBlob(blob, ctx.bgr(box), 0.5 * ctx.min_area_px, split, keep_split);
+  // Bricks of a cluster share their yaw; parts meeting at right angles are one
+  // connected object (an L or T), reported whole and flagged not graspable.
+  if (parts.size() > 1 && IsConnectedShape(parts, contours)) {
+    perception::AnalysePart(ctx, colour, blob, box, perception::PartKind::kConnected, contours);
+    return;
+  }
+  // A blob the split cut into parts (not an L or T) is first explained whole as a cluster
+  // of family bricks sharing a yaw; the split's parts are measured when no fit is clearly
+  // better than one brick or another fit is as good (clutter recall 0.870 -> 0.905 on
+  // seeds 10040-10079, 0.872 -> 0.882 on 100-139; yaw p95 5.7 -> 2.4 deg on 100-139).
+  if (ctx.camera && parts.size() > 1) {
+    const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
+    RefitAsCluster(ctx, colour, blob, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
+                   contours);
+    if (r.bricks.size() > n_bricks) return;
+  }
+  const size_t blob_bricks = r.bricks.size();
+  for (const cv::Mat& part : parts) {
+    const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
+    perception::AnalysePart(
+        ctx, colour, part, box,
+        parts.size() > 1 ? perception::PartKind::kSplit : perception::PartKind::kWhole, contours);
+    if (ctx.camera && NotABrick(r, n_bricks, n_rejected)) {
+      RefitAsCluster(ctx, colour, part, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
+                     contours);
+    }
+  }
+  DropPiecesOfGrownBricks(r.bricks, blob_bricks);
+}
+
+// The connected pieces, of at least min_area pixels, of a blob's saturated pixels (opened 3x3).
+std::vector<cv::Mat> SaturatedPieces(const cv::Mat& core, double min_area) {
+  cv::Mat opened;
+  perception::Open(core, opened, perception::RowKernel::Rect(3, 3));
+  std::vector<std::vector<cv::Point>> outlines;
+  cv::findContours(opened, outlines, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<cv::Mat> pieces;
+  for (size_t i = 0; i < outlines.size(); ++i) {
+    if (cv::contourArea(outlines[i]) < min_area) continue;
+    pieces.push_back(cv::Mat::zeros(core.size(), CV_8U));
+    cv::drawContours(pieces.back(), outlines, int(i), 255, cv::FILLED);
+  }
+  return pieces;
+}
+
 }  // namespace
 
 DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera,
@@ -323,57 +388,15 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
             result.rejected.push_back({config_.colours[k].name, box.x + r.x + 0.5 * r.width,
                                        box.y + r.y + 0.5 * r.height, area,
                                        "too grey: no saturated core (a tinted shadow?) "});
+            // A brick inside a tinted shadow (lighting seed 14009: a blue 2x4 half in the
+            // arm's shadow band, which the warm light's balance makes a pale blue) is the
+            // saturated core's own blob.
+            for (const cv::Mat& piece : SaturatedPieces(ws.fine_core & ws.blob, 0.5 * min_area))
+              AnalyseBlob(ctx, config_.colours[k].name, piece, box, ws.split, ws.part_contours);
             continue;
           }
         }
-        // 5. Split touching bricks, then fit, measure and check each part.
-        // With a camera, a split none of whose parts is a brick is refused when the blob is
-        // a brick or a clean rectangle (a row of bricks, measured whole in AnalysePart): the
-        // valley between the stud rows of a 2x6 is not a seam between two (non-existent) 1x6.
-        perception::SplitCheck keep_split;
-        if (camera) {
-          keep_split = [&](const cv::Mat& whole, const std::vector<cv::Mat>& split) {
-            for (const cv::Mat& p : split) {
-              if (perception::FamilyMatchOfPart(ctx, p, box, ws.part_contours).member >= 0)
-                return true;
-            }
-            const perception::PartMatch m =
-                perception::FamilyMatchOfPart(ctx, whole, box, ws.part_contours);
-            return m.member < 0 && m.fill < kRowFill;
-          };
-        }
-        const std::vector<cv::Mat> parts =
-            perception::SplitBlob(ws.blob, bgr(box), 0.5 * min_area, ws.split, keep_split);
-        // Bricks of a cluster share their yaw; parts meeting at right angles are one
-        // connected object (an L or T), reported whole and flagged not graspable.
-        if (parts.size() > 1 && IsConnectedShape(parts, ws.part_contours)) {
-          perception::AnalysePart(ctx, config_.colours[k].name, ws.blob, box,
-                                  perception::PartKind::kConnected, ws.part_contours);
-          continue;
-        }
-        // A blob the split cut into parts (not an L or T) is first explained whole as a cluster
-        // of family bricks sharing a yaw; the split's parts are measured when no fit is clearly
-        // better than one brick or another fit is as good (clutter recall 0.870 -> 0.905 on
-        // seeds 10040-10079, 0.872 -> 0.882 on 100-139; yaw p95 5.7 -> 2.4 deg on 100-139).
-        if (camera && parts.size() > 1) {
-          const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
-          RefitAsCluster(ctx, config_.colours[k].name, ws.blob, box, scale, config_.family,
-                         n_bricks, n_rejected, ws.part_contours);
-          if (result.bricks.size() > n_bricks) continue;
-        }
-        const size_t blob_bricks = result.bricks.size();
-        for (const cv::Mat& part : parts) {
-          const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
-          perception::AnalysePart(
-              ctx, config_.colours[k].name, part, box,
-              parts.size() > 1 ? perception::PartKind::kSplit : perception::PartKind::kWhole,
-              ws.part_contours);
-          if (camera && NotABrick(result, n_bricks, n_rejected)) {
-            RefitAsCluster(ctx, config_.colours[k].name, part, box, scale, config_.family, n_bricks,
-                           n_rejected, ws.part_contours);
-          }
-        }
-        DropPiecesOfGrownBricks(result.bricks, blob_bricks);
+        AnalyseBlob(ctx, config_.colours[k].name, ws.blob, box, ws.split, ws.part_contours);
       }
     }
   }

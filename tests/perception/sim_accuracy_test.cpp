@@ -373,5 +373,35 @@ TEST(SimFrames, TheLargestBrickBesideAnArmIsWholeNotHidden) {
   EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
 }
 
+// Lighting seed 14009: a warm light, so the table's white balance turns the arm's grey
+// shadow bands pale blue (chroma 11 deg, blue's floor is 10). A blue 2x4 half in one band and
+// a blue 2x3 wholly in another were in the bands' blobs, rejected whole as tinted shadows;
+// the saturated pixels of such a blob are measured as blobs of their own. From colour alone.
+TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
+  const Rendered f = Render("scenes/lighting.yaml", 14009);
+  Perception perception;
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, cv::Mat());
+  EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(), [](const Rejection& x) {
+    return x.colour == "blue" && x.reason.rfind("too grey", 0) == 0;
+  })) << "no tinted shadow is left in the frame: this test needs another seed";
+  struct Expected {
+    double u, v;
+    const char* size;
+  };
+  for (const Expected& e : {Expected{280, 218, "2x4"}, Expected{233, 317, "2x3"}}) {
+    const nlohmann::json* truth = nullptr;
+    for (const auto& t : f.truth["bricks"])
+      if (t["colour"] == "blue" && std::hypot(double(t["u"]) - e.u, double(t["v"]) - e.v) < 3)
+        truth = &t;
+    ASSERT_NE(truth, nullptr) << "the scene no longer has the brick at " << e.u << "," << e.v;
+    const Brick* b = Near(r, "blue", e.u, e.v, 6);
+    ASSERT_NE(b, nullptr) << e.size << " at " << e.u << "," << e.v;
+    EXPECT_EQ(b->size, e.size);
+    EXPECT_TRUE(b->graspable);
+    EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.002);
+    EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.002);
+  }
+}
+
 }  // namespace
 }  // namespace brickkit
