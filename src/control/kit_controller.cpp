@@ -503,16 +503,23 @@ Order KitController::CountBin(const DetectionResult& detections,
   constexpr double kNotABrick = 0.3e-4;
   const CameraModel& cam = last_frame_.camera;
   std::vector<Blob> blobs;
-  for (const Brick& b : detections.bricks)
-    if (b.has_pose && InBin(b.centre_B.head<2>()))
-      blobs.push_back({b.colour, b.centre_B.head<2>(), b.length * b.width, MeasuredAsOneBrick(b)});
+  int bin_surface = 0;  // regions left out as the bin's own surface
+  for (const Brick& b : detections.bricks) {
+    if (!b.has_pose || !InBin(b.centre_B.head<2>())) continue;
+    // A detection whose middle depth puts on the bin's floor or walls is a speck of the bin's
+    // surface read as a brick (regression 19090: a blue "1x2" on a wall's top).
+    if (OnBinSurface(b.u, b.v)) {
+      ++bin_surface;
+      continue;
+    }
+    blobs.push_back({b.colour, b.centre_B.head<2>(), b.length * b.width, MeasuredAsOneBrick(b)});
+  }
   // A region of a brick colour four times the largest brick is not bricks in their slots: part
   // of the bin's own surface in a coloured light (regression 17119: 79 cm^2 of "blue" along a
   // wall counted as ten bricks). It is left out, and said so.
   double largest_brick = 0;
   for (const BrickSize& s : StockedSizes(cell_.stock))
     largest_brick = std::max(largest_brick, s.length * s.width);
-  int bin_surface = 0;  // regions left out as the bin's own surface
   for (const Rejection& r : detections.rejected) {
     const auto p = cam.BackProjectToPlane(r.u, r.v, cell_.bin_floor_z + 0.01);
     if (!p || !InBin(p->head<2>())) continue;
