@@ -20,8 +20,9 @@ struct Perception::Workspace {
   ColourLut lut;
   cv::Mat labels;       // coarse class labels
   cv::Mat coarse_mask;  // one class at coarse resolution
-  cv::Mat fine_mask, fine_core, gate, blob;
+  cv::Mat fine_mask, fine_core, gate, blob, filled, dark;
   std::vector<std::vector<cv::Point>> coarse_contours, fine_contours, part_contours;
+  std::vector<cv::Vec4i> hierarchy;  // of fine_contours
   std::vector<int> samples;
   perception::SplitBuffers split;
 };
@@ -40,6 +41,13 @@ namespace {
 // A blob at least this full of its rectangle is measured whole as a row of bricks (see
 // AnalysePart's DecomposeRow, which takes rows from fill 0.85).
 constexpr double kRowFill = 0.85;
+
+// Below this in every channel a pixel's colour-table cell (8 levels wide) spans more than an
+// eighth of its value, and its hue is not told reliably.
+constexpr int kDarkRaw = 64;
+// The largest hole in a mask that is filled, m^2: two studs' top faces (4.8 mm across; one
+// measured worse on lighting seeds 5000-5009, four no better).
+constexpr double kMaxHoleArea = 2 * M_PI * 0.0024 * 0.0024;
 
 // Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
 // f = 2, the usual case, has its own loop: the block sum unrolled, two rows at a time.
@@ -164,21 +172,28 @@ bool IsConnectedShape(const std::vector<cv::Mat>& parts,
   return false;
 }
 
-// A brick grown in depth from one piece of a split blob covers the other pieces of it: they
-// are dropped (lighting seed 10061: a blue 2x3 cut into a 2x2 and a sliver, the sliver grown
-// back to the 2x3). bricks from `first` on are one blob's.
-void DropPiecesOfGrownBricks(std::vector<Brick>& bricks, size_t first) {
+// A brick grown in depth from one piece of a blob covers the blob's other pieces, and can
+// cover another blob's of its colour: bricks whose centre lies on its footprint are dropped
+// (lighting seed 10061: a blue 2x3 cut into a 2x2 and a sliver, the sliver grown back to the
+// 2x3; seed 5002: a blue 2x6 in deep shadow, a speck of it grown to the 2x6 beside a
+// connected shape read from another patch of it).
+void DropPiecesOfGrownBricks(std::vector<Brick>& bricks) {
   std::vector<Brick> grown;
-  for (size_t i = first; i < bricks.size(); ++i)
-    if (bricks[i].note == "grown in depth") grown.push_back(bricks[i]);
+  for (const Brick& b : bricks)
+    if (b.note == "grown in depth") grown.push_back(b);
   if (grown.empty()) return;
   auto covered = [&](const Brick& b) {
     if (b.note == "grown in depth" || !b.has_pose) return false;
-    for (const Brick& g : grown)
-      if ((b.centre_B - g.centre_B).norm() < 0.5 * g.length) return true;
+    for (const Brick& g : grown) {
+      const Eigen::Vector2d d = (b.centre_B - g.centre_B).head<2>();
+      const Eigen::Vector2d axis(std::cos(g.yaw), std::sin(g.yaw));
+      if (b.colour == g.colour && std::abs(d.dot(axis)) < 0.5 * g.length &&
+          std::abs(d.x() * axis.y() - d.y() * axis.x()) < 0.5 * g.width)
+        return true;
+    }
     return false;
   };
-  bricks.erase(std::remove_if(bricks.begin() + first, bricks.end(), covered), bricks.end());
+  bricks.erase(std::remove_if(bricks.begin(), bricks.end(), covered), bricks.end());
 }
 
 // Whether AnalysePart found no graspable brick in a part because of its size or shape (it
@@ -263,7 +278,6 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
                    contours);
     if (r.bricks.size() > n_bricks) return;
   }
-  const size_t blob_bricks = r.bricks.size();
   for (const cv::Mat& part : parts) {
     const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
     perception::AnalysePart(
@@ -274,7 +288,6 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
                      contours);
     }
   }
-  DropPiecesOfGrownBricks(r.bricks, blob_bricks);
 }
 
 // The connected pieces, of at least min_area pixels, of a blob's saturated pixels (opened 3x3).
@@ -331,6 +344,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
              : perception::PixelScale{};
   const double min_area =
       camera ? scale.min_brick_area_px : config_.min_area_frac * result.crop.area();
+  const double max_hole = kMaxHoleArea * scale.px_per_m * scale.px_per_m;  // 0 without a camera
 
   // 3. Segment at reduced resolution.
   int f = config_.downsample;
@@ -374,6 +388,27 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
       cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, cv::FILLED);
       perception::Dilate(ws.gate, ws.gate, perception::RowKernel::Rect(2 * f + 1, 2 * f + 1));
       cv::bitwise_and(ws.fine_mask, ws.gate, ws.fine_mask);
+      // Dark holes in the blob's saturated core, up to two studs' tops in size, are filled
+      // before the opening: stud shadows too dark for the colour table to tell their hue left
+      // a diagonal line of holes across a blue 2x4, and the opening cut it there (lighting
+      // seed 14003). Only dark ones: the speckle of skin tones read as red on a forearm has
+      // bright holes (seed 5008). Only the core's: a bin wall's grey, tinted blue by a warm
+      // light's balance, is a speckle of pale blue with dark holes (seed 14011). Only small
+      // ones, and only with a camera to say how small: the seam between two dark blue bricks
+      // that touch is a dark hole too (photo tomsep_train06).
+      if (max_hole > 0) {
+        cv::bitwise_and(ws.fine_core, ws.gate, ws.filled);
+        cv::findContours(ws.filled, ws.fine_contours, ws.hierarchy, cv::RETR_CCOMP,
+                         cv::CHAIN_APPROX_SIMPLE);
+        ws.filled = cv::Mat::zeros(box.size(), CV_8U);
+        for (size_t hi = 0; hi < ws.fine_contours.size(); ++hi) {
+          if (ws.hierarchy[hi][3] >= 0 && cv::contourArea(ws.fine_contours[hi]) <= max_hole)
+            cv::drawContours(ws.filled, ws.fine_contours, int(hi), 255, cv::FILLED);
+        }
+        cv::inRange(bgr(box), cv::Scalar(0, 0, 0), cv::Scalar::all(kDarkRaw - 1), ws.dark);
+        cv::bitwise_and(ws.filled, ws.dark, ws.filled);
+        cv::bitwise_or(ws.fine_mask, ws.filled, ws.fine_mask);
+      }
       perception::Open(ws.fine_mask, ws.fine_mask, perception::RowKernel::Rect(3, 3));
       cv::findContours(ws.fine_mask, ws.fine_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
       for (size_t fi = 0; fi < ws.fine_contours.size(); ++fi) {
@@ -400,6 +435,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
       }
     }
   }
+  DropPiecesOfGrownBricks(result.bricks);
   return result;
 }
 

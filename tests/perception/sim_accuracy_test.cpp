@@ -15,6 +15,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "brickkit/perception.hpp"
@@ -136,10 +137,11 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // centre p95 0.57 mm (0.47), yaw p95 2.21 deg. Clutter's centre is set by touching bricks
   // whose silhouette has several tilings (the issue 3 note has the ceiling). With bricks grown
   // in depth, lighting with depth finds all 63 (recall 1.000, precision 1.000), one of them
-  // measured from its grown top face: centre p95 0.77 mm.
+  // measured from its grown top face: centre p95 0.77 mm. With the dark pixels inside a
+  // blob's outline taken into it, lighting finds all 63 from colour alone too (precision
+  // 0.956), centre p95 0.47 mm in both modes.
   if (scene == "scenes/demo3_clutter.yaml") return {0.90, with_depth ? 0.96 : 0.93, 0.0085, 2.6};
-  if (scene == "scenes/lighting.yaml")
-    return {with_depth ? 0.99 : 0.97, with_depth ? 0.98 : 0.93, with_depth ? 0.0009 : 0.0008, 2.6};
+  if (scene == "scenes/lighting.yaml") return {0.99, with_depth ? 0.98 : 0.93, 0.0006, 2.6};
   return {};
 }
 
@@ -333,30 +335,49 @@ TEST(SimFrames, TwoBricksSideBySideAreTouchingBricksNotNoBrick) {
     EXPECT_FALSE(j.colour == "blue" && std::hypot(j.u - 279, j.v - 220) < 10) << j.reason;
 }
 
-// Lighting seed 13022: a blue 2x2 in a dim light keeps its colour only towards its middle.
-// Measured at its top in depth, the colour's blob is 13.9 x 11.0 mm and was rejected as no
-// brick; its top face is at a brick's height out to its edges, and grown to those pixels it
-// is the 2x2, 15.5 mm square, within a millimetre of where it lies.
-TEST(SimFrames, ABrickDimmedAtItsEdgesIsGrownToItsTopInDepth) {
-  const Rendered f = Render("scenes/lighting.yaml", 13022);
+// A brick whose colour holds only in its middle (a dim light on a real camera: lighting seed
+// 13022's blue 2x2 did so until dark holes were filled, and no kept frame does now) is grown
+// to its top in depth. Made here from lighting seed 14003's blue 2x2 in the open: its outer
+// 3 px are painted the table's colour beside it, so that its colour matches no brick; its
+// top face in depth is the whole 2x2's.
+TEST(SimFrames, ABrickPaleAtItsEdgesIsGrownToItsTopInDepth) {
+  Rendered f = Render("scenes/lighting.yaml", 14003);
   const nlohmann::json* truth = nullptr;
   for (const auto& t : f.truth["bricks"])
-    if (t["colour"] == "blue" && std::hypot(double(t["u"]) - 171, double(t["v"]) - 148) < 3)
+    if (t["colour"] == "blue" && std::hypot(double(t["u"]) - 244, double(t["v"]) - 180) < 3)
       truth = &t;
   ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
   Perception perception;
+  const Brick* whole = Near(perception.Detect(f.bgr, &f.camera, f.depth), "blue", 244, 180, 6);
+  ASSERT_NE(whole, nullptr);
+  ASSERT_EQ(whole->size, "2x2");
+  ASSERT_TRUE(whole->note.empty()) << whole->note;
+  // The brick's outline in the image, and its rim: the outline less its 5 x 5 erosion.
+  cv::Mat outline = cv::Mat::zeros(f.bgr.size(), CV_8U), inner;
+  std::vector<cv::Point> corners;
+  for (const Eigen::Vector2d& c : whole->corners_px)
+    corners.emplace_back(int(std::lround(c.x())), int(std::lround(c.y())));
+  cv::fillConvexPoly(outline, corners, 255);
+  cv::dilate(outline, outline, cv::Mat());
+  cv::erode(outline, inner, cv::Mat::ones(7, 7, CV_8U));
+  const cv::Vec3b table = f.bgr.at<cv::Vec3b>(180, 274);
+  f.bgr.setTo(cv::Scalar(table[0], table[1], table[2]), outline & ~inner);
+  EXPECT_EQ(Near(perception.Detect(f.bgr, &f.camera, cv::Mat()), "blue", 244, 180, 6), nullptr)
+      << "from its colour alone the pale-edged brick should match no brick";
   const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
-  const Brick* b = Near(r, "blue", 171, 148, 6);
+  const Brick* b = Near(r, "blue", 244, 180, 6);
   ASSERT_NE(b, nullptr);
   EXPECT_EQ(b->note, "grown in depth");
   EXPECT_EQ(b->size, "2x2");
   EXPECT_TRUE(b->graspable);
-  EXPECT_NEAR(b->length, 0.0158, 0.0015);
-  EXPECT_NEAR(b->width, 0.0158, 0.0015);
+  // Grown to its top face alone, without the side faces a colour blob holds and the
+  // measurement takes off: up to 3 mm short (13.5 x 12.9 mm).
+  EXPECT_NEAR(b->length, 0.0158, 0.003);
+  EXPECT_NEAR(b->width, 0.0158, 0.003);
   EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.001);
   EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.001);
   EXPECT_EQ(std::count_if(r.bricks.begin(), r.bricks.end(),
-                          [](const Brick& o) { return std::hypot(o.u - 171, o.v - 148) < 15; }),
+                          [](const Brick& o) { return std::hypot(o.u - 244, o.v - 180) < 15; }),
             1);
 }
 
@@ -401,6 +422,30 @@ TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
     EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.002);
     EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.002);
   }
+}
+
+// Lighting seed 14003: the stud shadows of a blue 2x4 are too dark for the colour table to
+// tell their hue; they left a diagonal line of holes across it, and the 3 x 3 opening cut it
+// there into a 2x3 and a sliver read as a 1x2. Taken into the blob inside its outline, they
+// leave the 2x4 whole. From colour alone.
+TEST(SimFrames, StudShadowsDoNotCutABrick) {
+  const Rendered f = Render("scenes/lighting.yaml", 14003);
+  const nlohmann::json* truth = nullptr;
+  for (const auto& t : f.truth["bricks"])
+    if (t["colour"] == "blue" && std::hypot(double(t["u"]) - 242, double(t["v"]) - 220) < 3)
+      truth = &t;
+  ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
+  Perception perception;
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, cv::Mat());
+  const Brick* b = Near(r, "blue", 242, 220, 6);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(b->size, "2x4");
+  EXPECT_NEAR(b->length, 0.0318, 0.0015);
+  EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.001);
+  EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.001);
+  EXPECT_EQ(std::count_if(r.bricks.begin(), r.bricks.end(),
+                          [](const Brick& o) { return std::hypot(o.u - 242, o.v - 220) < 15; }),
+            1);
 }
 
 }  // namespace
