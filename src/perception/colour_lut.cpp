@@ -106,6 +106,7 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
   core_.assign(size_t{1} << (3 * kBits), 0);
   const double step = 256.0 / kLevels;
   const std::vector<FastClass> fast = FastClasses(classes, RefHues(classes));
+  const double cos_deep = std::cos(kDeepChromaDeg * M_PI / 180.0);
   for (int qb = 0; qb < kLevels; ++qb) {
     for (int qg = 0; qg < kLevels; ++qg) {
       for (int qr = 0; qr < kLevels; ++qr) {
@@ -137,7 +138,9 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
           }
         }
         table_[index] = static_cast<uint8_t>(label);
-        core_[index] = label > 0 && cos_grey <= fast[label - 1].cos_core_min_chroma;
+        core_[index] = label > 0 && cos_grey <= fast[label - 1].cos_core_min_chroma
+                           ? (cos_grey <= cos_deep ? 2 : 1)
+                           : 0;
         opponent_[index] = static_cast<uint8_t>(std::min(255.0, 255.0 * opponent + 0.5));
       }
     }

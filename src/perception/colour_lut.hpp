@@ -45,8 +45,12 @@ class ColourLut {
   // the grey axis, 255 = 1. It is linear in the mixing fraction when a pixel mixes a colour
   // with white or grey, so the ratio to a brick's interior value is the pixel's coverage.
   const uint8_t* opponent() const { return opponent_.data(); }
-  // Per quantised colour: 1 when it is in a class and at least its core_min_chroma_deg.
+  // Per quantised colour: 1 when it is in a class and at least its core_min_chroma_deg, 2 when
+  // also at least kDeepChromaDeg (a brick's own colour, not a tinted grey).
   const uint8_t* core() const { return core_.data(); }
+  // Rendered and real bricks read 30-55 deg of chroma, dim ones too; greys tinted by a
+  // coloured light's balance 8-15 (a bin wall, lighting seed 15008).
+  static constexpr double kDeepChromaDeg = 20.0;
 
  private:
   std::vector<uint8_t> table_;

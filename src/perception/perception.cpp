@@ -94,8 +94,9 @@ void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& lab
   }
 }
 
-// Full-resolution mask of one class inside rect of the image; core: 255 where the pixel is
-// also saturated enough for the class's core.
+// Full-resolution mask of one class inside rect of the image; core: 128 where the pixel is
+// also saturated enough for the class's core, 255 where it is deeply so (ColourLut::core()).
+constexpr uint8_t kCoreMark[3] = {0, 128, 255};
 void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, int label,
               cv::Mat& mask, cv::Mat& core) {
   mask.create(rect.size(), CV_8U);
@@ -110,7 +111,7 @@ void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, in
       const int i = ColourLut::Index(p[0], p[1], p[2]);
       const bool in = table[i] == label;
       out[x] = in ? 255 : 0;
-      c[x] = in && strong[i] ? 255 : 0;
+      c[x] = in ? kCoreMark[strong[i]] : 0;
     }
   }
 }
@@ -388,16 +389,17 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
       cv::drawContours(ws.gate, ws.coarse_contours, int(ci), 255, cv::FILLED);
       perception::Dilate(ws.gate, ws.gate, perception::RowKernel::Rect(2 * f + 1, 2 * f + 1));
       cv::bitwise_and(ws.fine_mask, ws.gate, ws.fine_mask);
-      // Dark holes in the blob's saturated core, up to two studs' tops in size, are filled
-      // before the opening: stud shadows too dark for the colour table to tell their hue left
-      // a diagonal line of holes across a blue 2x4, and the opening cut it there (lighting
+      // Dark holes in the blob's deeply saturated core, up to two studs' tops in size, are
+      // filled before the opening: stud shadows too dark for the colour table to tell their hue
+      // left a diagonal line of holes across a blue 2x4, and the opening cut it there (lighting
       // seed 14003). Only dark ones: the speckle of skin tones read as red on a forearm has
-      // bright holes (seed 5008). Only the core's: a bin wall's grey, tinted blue by a warm
-      // light's balance, is a speckle of pale blue with dark holes (seed 14011). Only small
-      // ones, and only with a camera to say how small: the seam between two dark blue bricks
-      // that touch is a dark hole too (photo tomsep_train06).
+      // bright holes (seed 5008). Only the deep core's: a bin wall's grey, tinted blue by a
+      // warm light's balance, is a speckle of pale blue with dark holes (seeds 14011, 15008).
+      // Only small ones, and only with a camera to say how small: the seam between two dark
+      // blue bricks that touch is a dark hole too (photo tomsep_train06).
       if (max_hole > 0) {
-        cv::bitwise_and(ws.fine_core, ws.gate, ws.filled);
+        cv::compare(ws.fine_core, 128, ws.filled, cv::CMP_GT);
+        cv::bitwise_and(ws.filled, ws.gate, ws.filled);
         cv::findContours(ws.filled, ws.fine_contours, ws.hierarchy, cv::RETR_CCOMP,
                          cv::CHAIN_APPROX_SIMPLE);
         ws.filled = cv::Mat::zeros(box.size(), CV_8U);
