@@ -27,7 +27,7 @@ TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
   for (const auto& g : gains) {
     ColourLut lut;
     lut.Build(classes, g);
-    int wrong_label = 0, wrong_core = 0, labelled = 0;
+    int wrong_label = 0, wrong_core = 0, labelled = 0, deep = 0;
     for (int qb = 0; qb < ColourLut::kLevels; ++qb) {
       for (int qg = 0; qg < ColourLut::kLevels; ++qg) {
         for (int qr = 0; qr < ColourLut::kLevels; ++qr) {
@@ -37,10 +37,12 @@ TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
           const int index =
               ColourLut::Index(uint8_t(qb * step), uint8_t(qg * step), uint8_t(qr * step));
           const int want = ClassifyRgb(classes, r, gg, b);
-          const bool core =
-              want > 0 && ToHueChroma(r, gg, b).chroma_deg >= classes[want - 1].core_min_chroma_deg;
+          const double chroma = ToHueChroma(r, gg, b).chroma_deg;
+          const bool core = want > 0 && chroma >= classes[want - 1].core_min_chroma_deg;
+          const int core_level = core ? (chroma >= ColourLut::kDeepChromaDeg ? 2 : 1) : 0;
           wrong_label += lut.data()[index] != want;
-          wrong_core += lut.core()[index] != core;
+          wrong_core += lut.core()[index] != core_level;
+          deep += core_level == 2;
           labelled += want > 0;
         }
       }
@@ -48,6 +50,8 @@ TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
     EXPECT_EQ(wrong_label, 0) << "gains " << g[0] << " " << g[1] << " " << g[2];
     EXPECT_EQ(wrong_core, 0) << "gains " << g[0] << " " << g[1] << " " << g[2];
     EXPECT_GT(labelled, 500);  // the classes do take colours
+    EXPECT_GT(deep, 100);
+    EXPECT_LT(deep, labelled);
   }
 }
 
