@@ -137,9 +137,9 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // centre p95 0.57 mm (0.47), yaw p95 2.21 deg. Clutter's centre is set by touching bricks
   // whose silhouette has several tilings (the issue 3 note has the ceiling). With bricks grown
   // in depth, lighting with depth finds all 63 (recall 1.000, precision 1.000), one of them
-  // measured from its grown top face: centre p95 0.77 mm. With the dark pixels inside a
-  // blob's outline taken into it, lighting finds all 63 from colour alone too (precision
-  // 0.956), centre p95 0.47 mm in both modes.
+  // measured from its grown top face: centre p95 0.77 mm. With the dark holes of a blob's
+  // deep core filled, lighting finds all 63 from colour alone too (precision 0.956), centre
+  // p95 0.47 mm in both modes.
   if (scene == "scenes/demo3_clutter.yaml") return {0.90, with_depth ? 0.96 : 0.93, 0.0085, 2.6};
   if (scene == "scenes/lighting.yaml") return {0.99, with_depth ? 0.98 : 0.93, 0.0006, 2.6};
   return {};
@@ -257,6 +257,13 @@ Rendered Render(const std::string& scene, int seed) {
   return r;
 }
 
+// The truth brick of a colour whose image centre is within 3 px of (u, v), or null.
+const nlohmann::json* TruthNear(const Rendered& f, const std::string& colour, double u, double v) {
+  for (const auto& t : f.truth["bricks"])
+    if (t["colour"] == colour && std::hypot(double(t["u"]) - u, double(t["v"]) - v) < 3) return &t;
+  return nullptr;
+}
+
 const Brick* Near(const DetectionResult& r, const std::string& colour, double u, double v,
                   double px) {
   for (const Brick& b : r.bricks)
@@ -342,17 +349,14 @@ TEST(SimFrames, TwoBricksSideBySideAreTouchingBricksNotNoBrick) {
 // top face in depth is the whole 2x2's.
 TEST(SimFrames, ABrickPaleAtItsEdgesIsGrownToItsTopInDepth) {
   Rendered f = Render("scenes/lighting.yaml", 14003);
-  const nlohmann::json* truth = nullptr;
-  for (const auto& t : f.truth["bricks"])
-    if (t["colour"] == "blue" && std::hypot(double(t["u"]) - 244, double(t["v"]) - 180) < 3)
-      truth = &t;
+  const nlohmann::json* truth = TruthNear(f, "blue", 244, 180);
   ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
   Perception perception;
   const Brick* whole = Near(perception.Detect(f.bgr, &f.camera, f.depth), "blue", 244, 180, 6);
   ASSERT_NE(whole, nullptr);
   ASSERT_EQ(whole->size, "2x2");
   ASSERT_TRUE(whole->note.empty()) << whole->note;
-  // The brick's outline in the image, and its rim: the outline less its 5 x 5 erosion.
+  // The brick's outline in the image, and its rim: the outline less its 7 x 7 erosion.
   cv::Mat outline = cv::Mat::zeros(f.bgr.size(), CV_8U), inner;
   std::vector<cv::Point> corners;
   for (const Eigen::Vector2d& c : whole->corners_px)
@@ -410,10 +414,7 @@ TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
     const char* size;
   };
   for (const Expected& e : {Expected{280, 218, "2x4"}, Expected{233, 317, "2x3"}}) {
-    const nlohmann::json* truth = nullptr;
-    for (const auto& t : f.truth["bricks"])
-      if (t["colour"] == "blue" && std::hypot(double(t["u"]) - e.u, double(t["v"]) - e.v) < 3)
-        truth = &t;
+    const nlohmann::json* truth = TruthNear(f, "blue", e.u, e.v);
     ASSERT_NE(truth, nullptr) << "the scene no longer has the brick at " << e.u << "," << e.v;
     const Brick* b = Near(r, "blue", e.u, e.v, 6);
     ASSERT_NE(b, nullptr) << e.size << " at " << e.u << "," << e.v;
@@ -426,14 +427,11 @@ TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
 
 // Lighting seed 14003: the stud shadows of a blue 2x4 are too dark for the colour table to
 // tell their hue; they left a diagonal line of holes across it, and the 3 x 3 opening cut it
-// there into a 2x3 and a sliver read as a 1x2. Taken into the blob inside its outline, they
-// leave the 2x4 whole. From colour alone.
+// there into a 2x3 and a sliver read as a 1x2. Filled as dark holes of the blob's deep core,
+// they leave the 2x4 whole. From colour alone.
 TEST(SimFrames, StudShadowsDoNotCutABrick) {
   const Rendered f = Render("scenes/lighting.yaml", 14003);
-  const nlohmann::json* truth = nullptr;
-  for (const auto& t : f.truth["bricks"])
-    if (t["colour"] == "blue" && std::hypot(double(t["u"]) - 242, double(t["v"]) - 220) < 3)
-      truth = &t;
+  const nlohmann::json* truth = TruthNear(f, "blue", 242, 220);
   ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
   Perception perception;
   const DetectionResult r = perception.Detect(f.bgr, &f.camera, cv::Mat());
