@@ -96,24 +96,35 @@ void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& lab
 
 // Full-resolution mask of one class inside rect of the image; core: 128 where the pixel is
 // also saturated enough for the class's core, 255 where it is deeply so (ColourLut::core()).
+// Returns whether some row has a dark pixel (every channel below kDarkRaw) that is not deep
+// core between two that are: without one, the deep core has no dark hole to fill.
 constexpr uint8_t kCoreMark[3] = {0, 128, 255};
-void FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, int label,
+bool FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, int label,
               cv::Mat& mask, cv::Mat& core) {
   mask.create(rect.size(), CV_8U);
   core.create(rect.size(), CV_8U);
   const uint8_t* table = lut.data();
   const uint8_t* strong = lut.core();
+  bool dark_between = false;
   for (int y = 0; y < rect.height; ++y) {
     const uint8_t* p = bgr.ptr<uint8_t>(rect.y + y) + 3 * rect.x;
     uint8_t* out = mask.ptr<uint8_t>(y);
     uint8_t* c = core.ptr<uint8_t>(y);
+    bool seen_deep = false, dark_since = false;
     for (int x = 0; x < rect.width; ++x, p += 3) {
       const int i = ColourLut::Index(p[0], p[1], p[2]);
       const bool in = table[i] == label;
       out[x] = in ? 255 : 0;
       c[x] = in ? kCoreMark[strong[i]] : 0;
+      if (c[x] == 255) {
+        dark_between = dark_between || dark_since;
+        seen_deep = true, dark_since = false;
+      } else if (seen_deep && p[0] < kDarkRaw && p[1] < kDarkRaw && p[2] < kDarkRaw) {
+        dark_since = true;
+      }
     }
   }
+  return dark_between;
 }
 
 // Whether the parts are the bars of an L or T moulded or stuck together: two elongated parts
@@ -378,7 +389,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
       const cv::Rect box = cv::Rect(result.crop.x + f * cb.x - pad, result.crop.y + f * cb.y - pad,
                                     f * cb.width + 2 * pad, f * cb.height + 2 * pad) &
                            result.crop;
-      FineMask(bgr, box, ws.lut, label, ws.fine_mask, ws.fine_core);
+      const bool dark_between = FineMask(bgr, box, ws.lut, label, ws.fine_mask, ws.fine_core);
       ws.gate = cv::Mat::zeros(box.size(), CV_8U);
       for (cv::Point& p : coarse) {
         p = cv::Point(result.crop.x + f * p.x + f / 2 - box.x,
@@ -397,7 +408,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
       // warm light's balance, is a speckle of pale blue with dark holes (seeds 14011, 15008).
       // Only small ones, and only with a camera to say how small: the seam between two dark
       // blue bricks that touch is a dark hole too (photo tomsep_train06).
-      if (max_hole > 0) {
+      if (max_hole > 0 && dark_between) {
         cv::compare(ws.fine_core, 128, ws.filled, cv::CMP_GT);
         cv::bitwise_and(ws.filled, ws.gate, ws.filled);
         cv::findContours(ws.filled, ws.fine_contours, ws.hierarchy, cv::RETR_CCOMP,
