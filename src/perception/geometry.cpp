@@ -51,6 +51,14 @@ double TopHeightFromDepth(const cv::Mat& depth, const CameraModel& camera, const
   return z[q];
 }
 
+// The family's member of the largest top face, or null for an empty family.
+const FamilyMember* LargestMember(const std::vector<FamilyMember>& family) {
+  const FamilyMember* largest = nullptr;
+  for (const FamilyMember& f : family)
+    if (!largest || f.length * f.width > largest->length * largest->width) largest = &f;
+  return largest;
+}
+
 // The part grown in depth: the pixels of box whose point in B lies within kTopBand of z_top
 // and that the colour table gives to no other class, connected to the part. A brick's top in
 // a shadow or under a dim coloured light loses its colour towards its edges, not its height.
@@ -685,9 +693,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     // already the family's largest brick: that one is whole, lying along the taller thing
     // (lighting seed 14030: a red 2x6 beside a forearm, 38% of its ring above it).
     if (mostly_hidden) {
-      const FamilyMember* largest = nullptr;
-      for (const FamilyMember& f : cfg.family)
-        if (!largest || f.length * f.width > largest->length * largest->width) largest = &f;
+      const FamilyMember* largest = LargestMember(cfg.family);
       const bool whole =
           largest && std::abs(length - largest->length) <= cfg.size_tolerance * largest->length &&
           std::abs(width - largest->width) <= cfg.size_tolerance * largest->width;
@@ -764,9 +770,8 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
       if (on_side) brick.note = "on its side";
       size_factor = 1.0 - 0.5 * err / cfg.size_tolerance;
     } else if (graspable) {
-      double largest_area = 0;
-      for (const FamilyMember& s : cfg.family)
-        largest_area = std::max(largest_area, s.length * s.width);
+      const FamilyMember* largest = LargestMember(cfg.family);
+      const double largest_area = largest ? largest->length * largest->width : 0.0;
       // A rectangle whose sides are a row of bricks' but that was not split as one (not
       // clean enough, or something taller beside it) is touching bricks all the same:
       // reported, not graspable, so that the controller can push them apart (regression
@@ -781,7 +786,8 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
       }
       if (length * width < 0.5 * largest_area * 3) {
         // Smaller than a brick in colour, perhaps not in depth (lighting seed 13022: a blue
-        // 2x2 in a dim light measured 13.9 x 11.0 mm from its colour).
+        // 2x2 in a dim light measured 13.9 x 11.0 mm from its colour, before dark holes were
+        // filled; SimFrames.ABrickPaleAtItsEdgesIsGrownToItsTopInDepth makes the case now).
         if (depth_top && flat && (kind == PartKind::kWhole || kind == PartKind::kSplit)) {
           const cv::Mat grown = GrowInDepth(ctx, part, box, z_top);
           if (cv::countNonZero(grown) > 1.15 * area) {

@@ -257,6 +257,18 @@ Rendered Render(const std::string& scene, int seed) {
   return r;
 }
 
+// Whether a detection lies within tol (m) of its truth brick's centre in B, in x and in y.
+void ExpectAtTruth(const Brick& b, const nlohmann::json& truth, double tol) {
+  EXPECT_NEAR(b.centre_B.x(), double(truth["x"]), tol);
+  EXPECT_NEAR(b.centre_B.y(), double(truth["y"]), tol);
+}
+
+// The detections whose image centre is within px of (u, v), of any colour.
+long CountNear(const DetectionResult& r, double u, double v, double px) {
+  return std::count_if(r.bricks.begin(), r.bricks.end(),
+                       [&](const Brick& o) { return std::hypot(o.u - u, o.v - v) < px; });
+}
+
 // The truth brick of a colour whose image centre is within 3 px of (u, v), or null.
 const nlohmann::json* TruthNear(const Rendered& f, const std::string& colour, double u, double v) {
   for (const auto& t : f.truth["bricks"])
@@ -378,11 +390,8 @@ TEST(SimFrames, ABrickPaleAtItsEdgesIsGrownToItsTopInDepth) {
   // measurement takes off: up to 3 mm short (13.5 x 12.9 mm).
   EXPECT_NEAR(b->length, 0.0158, 0.003);
   EXPECT_NEAR(b->width, 0.0158, 0.003);
-  EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.001);
-  EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.001);
-  EXPECT_EQ(std::count_if(r.bricks.begin(), r.bricks.end(),
-                          [](const Brick& o) { return std::hypot(o.u - 244, o.v - 180) < 15; }),
-            1);
+  ExpectAtTruth(*b, *truth, 0.001);
+  EXPECT_EQ(CountNear(r, 244, 180, 15), 1);
 }
 
 // Lighting seed 14030: a red 2x6 lies along a forearm, wholly seen, 38% of its ring above it
@@ -420,8 +429,7 @@ TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
     ASSERT_NE(b, nullptr) << e.size << " at " << e.u << "," << e.v;
     EXPECT_EQ(b->size, e.size);
     EXPECT_TRUE(b->graspable);
-    EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.002);
-    EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.002);
+    ExpectAtTruth(*b, *truth, 0.002);
   }
 }
 
@@ -439,11 +447,8 @@ TEST(SimFrames, StudShadowsDoNotCutABrick) {
   ASSERT_NE(b, nullptr);
   EXPECT_EQ(b->size, "2x4");
   EXPECT_NEAR(b->length, 0.0318, 0.0015);
-  EXPECT_NEAR(b->centre_B.x(), double((*truth)["x"]), 0.001);
-  EXPECT_NEAR(b->centre_B.y(), double((*truth)["y"]), 0.001);
-  EXPECT_EQ(std::count_if(r.bricks.begin(), r.bricks.end(),
-                          [](const Brick& o) { return std::hypot(o.u - 242, o.v - 220) < 15; }),
-            1);
+  ExpectAtTruth(*b, *truth, 0.001);
+  EXPECT_EQ(CountNear(r, 242, 220, 15), 1);
 }
 
 }  // namespace
