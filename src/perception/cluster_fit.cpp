@@ -35,37 +35,61 @@ bool SameFit(const std::vector<Placed>& a, const std::vector<Placed>& b) {
   return true;
 }
 
+// The integral image (cv::integral, CV_32S) of a 0/1 mask: the count in [x0, x1) x [y0, y1)
+// is at(y1, x1) - at(y1, x0) - at(y0, x1) + at(y0, x0).
+struct Integral {
+  cv::Mat sum;
+  int cols() const { return sum.cols - 1; }
+  int rows() const { return sum.rows - 1; }
+  const int* row(int y) const { return sum.ptr<int>(y); }
+  int total() const { return sum.at<int>(rows(), cols()); }
+};
+
+void IntegralOf(const cv::Mat& value, Integral& out) { cv::integral(value, out.sum, CV_32S); }
+
 struct State {
   std::vector<Placed> rects;
   cv::Mat value;    // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
   double cost = 0;  // pixels missed + wrongly covered + covered twice
-  int parent = -1;  // a candidate's state before its last rectangle (value made if it is kept)
 };
 
-// The placement of a w x h rectangle inside search that gains most (uncovered blob pixels it
-// covers less the other pixels it covers), the first in raster order; the gain.
-// sum: the integral image (CV_32S) of the value. Each row is first reduced to its largest
-// count (GCC vectorises that loop at -O3) and searched for it only when it beats the best.
-int BestPlacement(const cv::Mat& sum, const cv::Rect& search, int w, int h, cv::Rect* best) {
+// A state with one more rectangle, before the beam keeps it or not.
+struct Candidate {
+  Placed placed;
+  double cost = 0;
+  int parent = 0;  // index of the state it adds to
+};
+
+// The placement of a w x h rectangle in the integral's window that gains most (uncovered blob
+// pixels it covers less the other pixels it covers), the first in raster order; the gain.
+// Each row is first reduced to its largest count (GCC vectorises that loop at -O3) and
+// searched for it only when it beats the best. A row whose band of h rows holds no more
+// uncovered pixels than the best count cannot beat it and is skipped, as is a size larger
+// than twice the pixels left (no placement of it gains): the result is the same.
+int BestPlacement(const Integral& sum, int w, int h, cv::Rect* best) {
+  const int no_gain = -1 << 30;
+  const int cols = sum.cols(), rows = sum.rows();
+  if (w > cols || h > rows || 2 * sum.total() <= w * h) return no_gain;
   int best_count = -1;
-  const int x_end = search.x + search.width - w;  // last x, inclusive
-  for (int y = search.y; y + h <= search.y + search.height; ++y) {
-    const int* top = sum.ptr<int>(y);
-    const int* bottom = sum.ptr<int>(y + h);
+  const int x_end = cols - w;  // last x, inclusive
+  for (int y = 0; y + h <= rows; ++y) {
+    const int* top = sum.row(y);
+    const int* bottom = sum.row(y + h);
+    if (std::min(w * h, bottom[cols] - top[cols]) <= best_count) continue;
     int row_best = -1;
-    for (int x = search.x; x <= x_end; ++x) {
+    for (int x = 0; x <= x_end; ++x) {
       row_best = std::max(row_best, bottom[x + w] - bottom[x] - top[x + w] + top[x]);
     }
     if (row_best <= best_count) continue;
     best_count = row_best;
-    for (int x = search.x; x <= x_end; ++x) {
+    for (int x = 0; x <= x_end; ++x) {
       if (bottom[x + w] - bottom[x] - top[x + w] + top[x] == row_best) {
         *best = cv::Rect(x, y, w, h);
         break;
       }
     }
   }
-  return best_count < 0 ? -1 << 30 : 2 * best_count - w * h;
+  return best_count < 0 ? no_gain : 2 * best_count - w * h;
 }
 
 }  // namespace
@@ -86,6 +110,8 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   cv::Mat best_turn;
   double best_cost = 1e18, best_single = 1e18;
   double other_cost = 1e18;  // the best fit of another decomposition
+  Integral first_sum, sum;
+  std::vector<Candidate> candidates;
   // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
   // a little from it: a few angles around the rectangle's.
   for (const double turn_deg : {0.0, -2.5, 2.5, -5.0, 5.0}) {
@@ -105,6 +131,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         cv::Rect(0, 0, side, side);
     cv::Mat value;
     cv::threshold(canvas(window), value, 0, 1, cv::THRESH_BINARY);
+    IntegralOf(value, first_sum);  // every search's first placement is made on it
     cv::Mat back;
     cv::invertAffineTransform(turn, back);
     for (int pad = 0; pad <= 2; ++pad) {
@@ -116,41 +143,43 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
           const int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
           sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
         }
-        const cv::Rect search(0, 0, window.width, window.height);
         std::vector<State> states(1);
         states[0].value = value;
         states[0].cost = canvas_area;
         for (int n = 1; n <= kMaxBricks; ++n) {
-          std::vector<State> next;
-          cv::Mat sum;
+          // Every state's best placement of every size; the kBeam cheapest become states.
+          candidates.clear();
           for (size_t si = 0; si < states.size(); ++si) {
             const State& st = states[si];
-            cv::integral(st.value, sum, CV_32S);
+            if (n > 1) IntegralOf(st.value, sum);
+            const Integral& st_sum = n > 1 ? sum : first_sum;
             for (size_t mi = 0; mi < sizes.size(); ++mi) {
               const cv::Size& sz = sizes[mi];
-              if (sz.width > search.width || sz.height > search.height) continue;
               cv::Rect r;
-              const int gain = BestPlacement(sum, search, sz.width, sz.height, &r);
+              const int gain = BestPlacement(st_sum, sz.width, sz.height, &r);
               if (gain <= 0) continue;
               r += window.tl();  // in the canvas
-              State t;
-              t.rects = st.rects;
               const double cu = r.x + 0.5 * (r.width - 1), cv_ = r.y + 0.5 * (r.height - 1);
               const double* bk = back.ptr<double>(0);
-              t.rects.push_back({r, int(mi),
-                                 cv::Point2f(float(bk[0] * cu + bk[1] * cv_ + bk[2]),
-                                             float(bk[3] * cu + bk[4] * cv_ + bk[5]))});
-              t.cost = st.cost - gain;
-              t.parent = int(si);
-              next.push_back(std::move(t));
+              const Placed placed{r, int(mi),
+                                  cv::Point2f(float(bk[0] * cu + bk[1] * cv_ + bk[2]),
+                                              float(bk[3] * cu + bk[4] * cv_ + bk[5]))};
+              candidates.push_back({placed, st.cost - gain, int(si)});
             }
           }
-          std::sort(next.begin(), next.end(),
-                    [](const State& x, const State& y) { return x.cost < y.cost; });
-          if (next.size() > size_t(kBeam)) next.resize(kBeam);
-          for (State& st : next) {
-            st.value = states[st.parent].value.clone();
-            st.value(st.rects.back().r - window.tl()).setTo(0);
+          std::sort(candidates.begin(), candidates.end(),
+                    [](const Candidate& x, const Candidate& y) { return x.cost < y.cost; });
+          if (candidates.size() > size_t(kBeam)) candidates.resize(kBeam);
+          std::vector<State> next(candidates.size());
+          for (size_t i = 0; i < candidates.size(); ++i) {
+            const Candidate& c = candidates[i];
+            const State& parent = states[c.parent];
+            next[i].rects = parent.rects;
+            next[i].rects.push_back(c.placed);
+            next[i].cost = c.cost;
+            if (n == kMaxBricks) continue;  // the last placement's states are not searched from
+            next[i].value = parent.value.clone();
+            next[i].value(c.placed.r - window.tl()).setTo(0);
           }
           for (const State& st : next) {
             const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
