@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 namespace brickkit::perception {
@@ -61,16 +62,17 @@ struct Candidate {
 };
 
 // The placement of a w x h rectangle in the integral's window that gains most (uncovered blob
-// pixels it covers less the other pixels it covers), the first in raster order; the gain.
+// pixels it covers less the other pixels it covers), the first in raster order, among those
+// covering more than at_least uncovered pixels; its gain, or no gain.
 // Each row is first reduced to its largest count (GCC vectorises that loop at -O3) and
 // searched for it only when it beats the best. A row whose band of h rows holds no more
 // uncovered pixels than the best count cannot beat it and is skipped, as is a size larger
 // than twice the pixels left (no placement of it gains): the result is the same.
-int BestPlacement(const Integral& sum, int w, int h, cv::Rect* best) {
-  const int no_gain = -1 << 30;
+constexpr int kNoGain = -1 << 30;
+int BestPlacement(const Integral& sum, int w, int h, int at_least, cv::Rect* best) {
   const int cols = sum.cols(), rows = sum.rows();
-  if (w > cols || h > rows || 2 * sum.total() <= w * h) return no_gain;
-  int best_count = -1;
+  if (w > cols || h > rows || 2 * sum.total() <= w * h) return kNoGain;
+  int best_count = std::max(-1, at_least), first = best_count;
   const int x_end = cols - w;  // last x, inclusive
   for (int y = 0; y + h <= rows; ++y) {
     const int* top = sum.row(y);
@@ -89,7 +91,7 @@ int BestPlacement(const Integral& sum, int w, int h, cv::Rect* best) {
       }
     }
   }
-  return best_count < 0 ? no_gain : 2 * best_count - w * h;
+  return best_count == first ? kNoGain : 2 * best_count - w * h;
 }
 
 }  // namespace
@@ -112,6 +114,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   double other_cost = 1e18;  // the best fit of another decomposition
   Integral first_sum, sum;
   std::vector<Candidate> candidates;
+  std::vector<double> kept_costs;  // the kBeam cheapest candidates' costs, ascending
   // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
   // a little from it: a few angles around the rectangle's.
   for (const double turn_deg : {0.0, -2.5, 2.5, -5.0, 5.0}) {
@@ -148,15 +151,26 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         states[0].cost = canvas_area;
         for (int n = 1; n <= kMaxBricks; ++n) {
           // Every state's best placement of every size; the kBeam cheapest become states.
+          // Once kBeam candidates are in hand, a placement is looked for only if it can cost less
+          // than the kBeamth cheapest: it would be cut otherwise (the sort is stable, so one of
+          // equal cost comes after those already found).
           candidates.clear();
+          kept_costs.clear();
           for (size_t si = 0; si < states.size(); ++si) {
             const State& st = states[si];
             if (n > 1) IntegralOf(st.value, sum);
             const Integral& st_sum = n > 1 ? sum : first_sum;
             for (size_t mi = 0; mi < sizes.size(); ++mi) {
               const cv::Size& sz = sizes[mi];
+              // cost = st.cost - (2 count - w h) < cut  <=>  2 count > st.cost - cut + w h.
+              int at_least = -1;
+              if (kept_costs.size() == size_t(kBeam)) {
+                const double bound =
+                    std::floor(0.5 * (st.cost - kept_costs.back() + sz.width * sz.height));
+                at_least = int(std::clamp(bound, -1.0, 1e9));
+              }
               cv::Rect r;
-              const int gain = BestPlacement(st_sum, sz.width, sz.height, &r);
+              const int gain = BestPlacement(st_sum, sz.width, sz.height, at_least, &r);
               if (gain <= 0) continue;
               r += window.tl();  // in the canvas
               const double cu = r.x + 0.5 * (r.width - 1), cv_ = r.y + 0.5 * (r.height - 1);
@@ -165,10 +179,14 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
                                   cv::Point2f(float(bk[0] * cu + bk[1] * cv_ + bk[2]),
                                               float(bk[3] * cu + bk[4] * cv_ + bk[5]))};
               candidates.push_back({placed, st.cost - gain, int(si)});
+              kept_costs.insert(
+                  std::upper_bound(kept_costs.begin(), kept_costs.end(), st.cost - gain),
+                  st.cost - gain);
+              if (kept_costs.size() > size_t(kBeam)) kept_costs.pop_back();
             }
           }
-          std::sort(candidates.begin(), candidates.end(),
-                    [](const Candidate& x, const Candidate& y) { return x.cost < y.cost; });
+          std::stable_sort(candidates.begin(), candidates.end(),
+                           [](const Candidate& x, const Candidate& y) { return x.cost < y.cost; });
           if (candidates.size() > size_t(kBeam)) candidates.resize(kBeam);
           std::vector<State> next(candidates.size());
           for (size_t i = 0; i < candidates.size(); ++i) {
@@ -179,7 +197,10 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             next[i].cost = c.cost;
             if (n == kMaxBricks) continue;  // the last placement's states are not searched from
             next[i].value = parent.value.clone();
-            next[i].value(c.placed.r - window.tl()).setTo(0);
+            // Row by row: Mat::setTo on a small rectangle cost ten times the writes.
+            const cv::Rect cover = c.placed.r - window.tl();
+            for (int y = cover.y; y < cover.y + cover.height; ++y)
+              std::memset(next[i].value.ptr<uint8_t>(y) + cover.x, 0, size_t(cover.width));
           }
           for (const State& st : next) {
             const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
