@@ -289,7 +289,7 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
   // lies furthest outside: the rectangle's four sides (normals +-a, +-b) and the two sides
   // parallel to the sweep (support function of rectangle + segment).
   std::vector<float> res(ring.size()), res_try(ring.size());
-  std::vector<Eigen::Matrix<float, 5, 1>> jac(ring.size());
+  std::vector<Eigen::Matrix<float, 5, 1>> jac(ring.size()), jac_try(ring.size());
   auto residuals = [&](const double* q, std::vector<float>& out,
                        std::vector<Eigen::Matrix<float, 5, 1>>* jac_out) {
     const double ca = std::cos(q[2]), sa = std::sin(q[2]);
@@ -380,9 +380,12 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
         std::copy(p, p + 5, q);
         for (int j = 0; j < n_free; ++j) q[j] += step[j];
         q[3] = std::max(1.0, q[3]), q[4] = std::max(1.0, q[4]);
-        const double e = residuals(q, res_try, nullptr);
+        // With the derivatives: an accepted step's residuals are the next iteration's, and
+        // computing them again there was a third of the fit.
+        const double e = residuals(q, res_try, &jac_try);
         if (e < best) {
           best = e, std::copy(q, q + 5, p), improved = true;
+          std::swap(res, res_try), std::swap(jac, jac_try);
           lambda = std::max(1e-4, 0.3 * lambda);
           converged = step.head<2>().norm() < 0.01 && std::abs(step[2]) < 0.01 * M_PI / 180.0;
         } else {
@@ -390,7 +393,6 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
         }
       }
       if (!improved || converged) break;
-      best = residuals(p, res, &jac);
     }
   };
   solve(true);
