@@ -1,0 +1,100 @@
+// The cluster fit on drawn masks: touching family bricks that no cut separates are explained as
+// a union of family rectangles sharing a yaw, each pixel given to its brick; a blob that one
+// brick explains, or that two decompositions explain equally well, is left alone.
+#include "perception/cluster_fit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace brickkit::perception {
+namespace {
+
+constexpr double kPxPerM = 2000;  // a 2x4 (31.8 x 15.8 mm) is 64 x 32 px
+
+// Draws a brick's top face, l x w (m), centred at centre (px), its long side at angle_deg.
+void DrawBrick(cv::Mat& mask, cv::Point2f centre, double l, double w, double angle_deg) {
+  const cv::RotatedRect r(centre, cv::Size2f(float(l * kPxPerM), float(w * kPxPerM)),
+                          float(angle_deg));
+  cv::Point2f p[4];
+  r.points(p);
+  std::vector<cv::Point> poly;
+  for (const cv::Point2f& q : p) poly.emplace_back(cvRound(q.x), cvRound(q.y));
+  cv::fillConvexPoly(mask, poly, 255);
+}
+
+const FamilyMember& Member(const std::string& name) {
+  static const std::vector<FamilyMember> family = DefaultPerceptionConfig().family;
+  for (const FamilyMember& m : family)
+    if (m.name == name) return m;
+  throw std::runtime_error("no family member " + name);
+}
+
+cv::Point2d Centroid(const cv::Mat& mask) {
+  const cv::Moments m = cv::moments(mask, true);
+  return {m.m10 / m.m00, m.m01 / m.m00};
+}
+
+// A 2x4 with a 2x2 against its long side, overhanging its end by a quarter of the 2x2 (were
+// the 2x2 flush with the end, a 2x2 and a 2x4 across would tile the same L), turned by angle:
+// two bricks, each at its place with its own pixels.
+void ExpectStaircaseFitted(double angle_deg) {
+  const FamilyMember &b24 = Member("2x4"), &b22 = Member("2x2");
+  const double a = angle_deg * M_PI / 180;
+  const cv::Point2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+  const cv::Point2d c24(100, 100);
+  const cv::Point2d c22 = c24 + along * ((0.5 * b24.length - 0.25 * b22.length) * kPxPerM) +
+                          across * (0.5 * (b24.width + b22.width) * kPxPerM);
+  cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
+  DrawBrick(mask, cv::Point2f(c24), b24.length, b24.width, angle_deg);
+  DrawBrick(mask, cv::Point2f(c22), b22.length, b22.width, angle_deg);
+  const std::vector<FittedBrick> fitted =
+      FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family);
+  ASSERT_EQ(fitted.size(), 2u) << "angle " << angle_deg;
+  // The larger one is the 2x4.
+  const bool first_large = cv::countNonZero(fitted[0].mask) > cv::countNonZero(fitted[1].mask);
+  const cv::Mat& m24 = fitted[first_large ? 0 : 1].mask;
+  const cv::Mat& m22 = fitted[first_large ? 1 : 0].mask;
+  const double area24 = b24.length * b24.width * kPxPerM * kPxPerM;
+  const double area22 = b22.length * b22.width * kPxPerM * kPxPerM;
+  EXPECT_NEAR(cv::countNonZero(m24), area24, 0.08 * area24) << "angle " << angle_deg;
+  EXPECT_NEAR(cv::countNonZero(m22), area22, 0.08 * area22) << "angle " << angle_deg;
+  EXPECT_LT(cv::norm(Centroid(m24) - c24), 2.0) << "angle " << angle_deg;
+  EXPECT_LT(cv::norm(Centroid(m22) - c22), 2.0) << "angle " << angle_deg;
+  // Every pixel of the blob goes to one brick.
+  EXPECT_EQ(cv::countNonZero(m24 | m22), cv::countNonZero(mask));
+  EXPECT_EQ(cv::countNonZero(m24 & m22), 0);
+}
+
+TEST(ClusterFit, AStaircaseOfTwoBricksIsFittedAsBoth) {
+  for (const double angle : {0.0, 17.0, 30.0, -52.0}) ExpectStaircaseFitted(angle);
+}
+
+TEST(ClusterFit, ABlobOneBrickExplainsIsLeftWhole) {
+  // Two 2x2s side by side are the outline of one 2x4: one brick explains it better.
+  const FamilyMember& b22 = Member("2x2");
+  cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
+  const double side = b22.length * kPxPerM;
+  DrawBrick(mask, cv::Point2f(100 - 0.5f * float(side), 100), b22.length, b22.width, 0);
+  DrawBrick(mask, cv::Point2f(100 + 0.5f * float(side), 100), b22.length, b22.width, 0);
+  EXPECT_TRUE(FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family).empty());
+  // A lone 2x6 is no cluster either.
+  mask.setTo(0);
+  DrawBrick(mask, {100, 100}, Member("2x6").length, Member("2x6").width, 20);
+  EXPECT_TRUE(FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family).empty());
+}
+
+TEST(ClusterFit, AnAmbiguousBlobIsLeftWhole) {
+  // Two 2x4s side by side make a square, which two 2x4s laid the other way make too: the two
+  // fits are equally good, so neither is taken.
+  const FamilyMember& b24 = Member("2x4");
+  cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
+  const float half_w = float(0.5 * b24.width * kPxPerM);
+  DrawBrick(mask, {100, 100 - half_w}, b24.length, b24.width, 0);
+  DrawBrick(mask, {100, 100 + half_w}, b24.length, b24.width, 0);
+  EXPECT_TRUE(FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family).empty());
+}
+
+}  // namespace
+}  // namespace brickkit::perception
