@@ -381,7 +381,7 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
         for (int j = 0; j < n_free; ++j) q[j] += step[j];
         q[3] = std::max(1.0, q[3]), q[4] = std::max(1.0, q[4]);
         // With the derivatives: an accepted step's residuals are the next iteration's, and
-        // computing them again there was a third of the fit.
+        // computing them again there was a tenth of the fit's instructions (callgrind).
         const double e = residuals(q, res_try, &jac_try);
         if (e < best) {
           best = e, std::copy(q, q + 5, p), improved = true;
