@@ -36,18 +36,6 @@ bool SameFit(const std::vector<Placed>& a, const std::vector<Placed>& b) {
   return true;
 }
 
-// The integral image (cv::integral, CV_32S) of a 0/1 mask: the count in [x0, x1) x [y0, y1)
-// is at(y1, x1) - at(y1, x0) - at(y0, x1) + at(y0, x0).
-struct Integral {
-  cv::Mat sum;
-  int cols() const { return sum.cols - 1; }
-  int rows() const { return sum.rows - 1; }
-  const int* row(int y) const { return sum.ptr<int>(y); }
-  int total() const { return sum.at<int>(rows(), cols()); }
-};
-
-void IntegralOf(const cv::Mat& value, Integral& out) { cv::integral(value, out.sum, CV_32S); }
-
 struct State {
   std::vector<Placed> rects;
   cv::Mat value;    // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
@@ -61,22 +49,23 @@ struct Candidate {
   int parent = 0;  // index of the state it adds to
 };
 
-// The placement of a w x h rectangle in the integral's window that gains most (uncovered blob
+// The placement of a w x h rectangle in the window that gains most (uncovered blob
 // pixels it covers less the other pixels it covers), the first in raster order, among those
-// covering more than at_least uncovered pixels; its gain, or no gain.
+// covering more than at_least uncovered pixels; its gain, or no gain. sum: the integral image
+// (CV_32S) of the window's value.
 // Each row is first reduced to its largest count (GCC vectorises that loop at -O3) and
 // searched for it only when it beats the best. A row whose band of h rows holds no more
 // uncovered pixels than the best count cannot beat it and is skipped, as is a size larger
 // than twice the pixels left (no placement of it gains): the result is the same.
 constexpr int kNoGain = -1 << 30;
-int BestPlacement(const Integral& sum, int w, int h, int at_least, cv::Rect* best) {
-  const int cols = sum.cols(), rows = sum.rows();
-  if (w > cols || h > rows || 2 * sum.total() <= w * h) return kNoGain;
+int BestPlacement(const cv::Mat& sum, int w, int h, int at_least, cv::Rect* best) {
+  const int cols = sum.cols - 1, rows = sum.rows - 1;
+  if (w > cols || h > rows || 2 * sum.at<int>(rows, cols) <= w * h) return kNoGain;
   int best_count = std::max(-1, at_least), first = best_count;
   const int x_end = cols - w;  // last x, inclusive
   for (int y = 0; y + h <= rows; ++y) {
-    const int* top = sum.row(y);
-    const int* bottom = sum.row(y + h);
+    const int* top = sum.ptr<int>(y);
+    const int* bottom = sum.ptr<int>(y + h);
     if (std::min(w * h, bottom[cols] - top[cols]) <= best_count) continue;
     int row_best = -1;
     for (int x = 0; x <= x_end; ++x) {
@@ -112,7 +101,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   cv::Mat best_turn;
   double best_cost = 1e18, best_single = 1e18;
   double other_cost = 1e18;  // the best fit of another decomposition
-  Integral first_sum, sum;
+  cv::Mat first_sum, sum;
   std::vector<Candidate> candidates;
   std::vector<double> kept_costs;  // the kBeam cheapest candidates' costs, ascending
   // Bricks of a cluster share their yaw, but the rectangle of a staircase of them is turned
@@ -134,7 +123,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         cv::Rect(0, 0, side, side);
     cv::Mat value;
     cv::threshold(canvas(window), value, 0, 1, cv::THRESH_BINARY);
-    IntegralOf(value, first_sum);  // every search's first placement is made on it
+    cv::integral(value, first_sum, CV_32S);  // every search's first placement is made on it
     cv::Mat back;
     cv::invertAffineTransform(turn, back);
     for (int pad = 0; pad <= 2; ++pad) {
@@ -158,8 +147,8 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
           kept_costs.clear();
           for (size_t si = 0; si < states.size(); ++si) {
             const State& st = states[si];
-            if (n > 1) IntegralOf(st.value, sum);
-            const Integral& st_sum = n > 1 ? sum : first_sum;
+            if (n > 1) cv::integral(st.value, sum, CV_32S);
+            const cv::Mat& st_sum = n > 1 ? sum : first_sum;
             for (size_t mi = 0; mi < sizes.size(); ++mi) {
               const cv::Size& sz = sizes[mi];
               // cost = st.cost - (2 count - w h) < cut  <=>  2 count > st.cost - cut + w h.

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 namespace brickkit::perception {
 namespace {
@@ -24,9 +25,13 @@ void DrawBrick(cv::Mat& mask, cv::Point2f centre, double l, double w, double ang
   cv::fillConvexPoly(mask, poly, 255);
 }
 
-const FamilyMember& Member(const std::string& name) {
+const std::vector<FamilyMember>& Family() {
   static const std::vector<FamilyMember> family = DefaultPerceptionConfig().family;
-  for (const FamilyMember& m : family)
+  return family;
+}
+
+const FamilyMember& Member(const std::string& name) {
+  for (const FamilyMember& m : Family())
     if (m.name == name) return m;
   throw std::runtime_error("no family member " + name);
 }
@@ -49,8 +54,7 @@ void ExpectStaircaseFitted(double angle_deg) {
   cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
   DrawBrick(mask, cv::Point2f(c24), b24.length, b24.width, angle_deg);
   DrawBrick(mask, cv::Point2f(c22), b22.length, b22.width, angle_deg);
-  const std::vector<FittedBrick> fitted =
-      FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family);
+  const std::vector<FittedBrick> fitted = FitCluster(mask, kPxPerM, Family());
   ASSERT_EQ(fitted.size(), 2u) << "angle " << angle_deg;
   // The larger one is the 2x4.
   const bool first_large = cv::countNonZero(fitted[0].mask) > cv::countNonZero(fitted[1].mask);
@@ -78,11 +82,11 @@ TEST(ClusterFit, ABlobOneBrickExplainsIsLeftWhole) {
   const double side = b22.length * kPxPerM;
   DrawBrick(mask, cv::Point2f(100 - 0.5f * float(side), 100), b22.length, b22.width, 0);
   DrawBrick(mask, cv::Point2f(100 + 0.5f * float(side), 100), b22.length, b22.width, 0);
-  EXPECT_TRUE(FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family).empty());
+  EXPECT_TRUE(FitCluster(mask, kPxPerM, Family()).empty());
   // A lone 2x6 is no cluster either.
   mask.setTo(0);
   DrawBrick(mask, {100, 100}, Member("2x6").length, Member("2x6").width, 20);
-  EXPECT_TRUE(FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family).empty());
+  EXPECT_TRUE(FitCluster(mask, kPxPerM, Family()).empty());
 }
 
 TEST(ClusterFit, AnAmbiguousBlobIsLeftWhole) {
@@ -93,7 +97,7 @@ TEST(ClusterFit, AnAmbiguousBlobIsLeftWhole) {
   const float half_w = float(0.5 * b24.width * kPxPerM);
   DrawBrick(mask, {100, 100 - half_w}, b24.length, b24.width, 0);
   DrawBrick(mask, {100, 100 + half_w}, b24.length, b24.width, 0);
-  EXPECT_TRUE(FitCluster(mask, kPxPerM, DefaultPerceptionConfig().family).empty());
+  EXPECT_TRUE(FitCluster(mask, kPxPerM, Family()).empty());
 }
 
 }  // namespace
