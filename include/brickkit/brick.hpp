@@ -8,6 +8,12 @@
 
 namespace brickkit {
 
+// Brick::note of a part that something taller (an arm, a hand) borders on a side past which
+// a longer brick could go on: perhaps the visible end of a brick whose centre is elsewhere.
+// Such a brick is not graspable, and the controller does not push it either.
+inline constexpr char kNoteMayContinueHidden[] =
+    "partly under something taller, may continue there: not graspable";
+
 struct Brick {
   std::string colour;  // colour class name from the perception config ("red", "blue", ...)
 

@@ -229,7 +229,8 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
   for (const Brick& b : seen.bricks) {
     // A blob that is no one brick as measured, or a connected shape (not graspable).
     if (!b.has_pose || !need.count(b.colour) || (b.graspable && MeasuredAsOneBrick(b))) continue;
-    if (b.centre_B.z() > 0.03) continue;  // not a blob lying on the table
+    if (b.centre_B.z() > 0.03) continue;             // not a blob lying on the table
+    if (b.note == kNoteMayContinueHidden) continue;  // under a hand or an arm, perhaps
     if (TimesPushed(b.centre_B.head<2>()) >= 2) continue;
     // Side by side (wider than any one brick): push one half along the long axis. End to end:
     // push one end across.

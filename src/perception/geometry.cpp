@@ -123,6 +123,7 @@ constexpr double kRowErr = 0.10;
 constexpr double kCoverRise = 0.015;    // m above the part's top
 constexpr double kPartlyHidden = 0.15;  // share of the ring: partly hidden, no row
 constexpr double kMostlyHidden = 0.34;  // share of the ring: mostly hidden, rejected
+constexpr double kSideHidden = 0.5;     // share of a side's outside: something taller past it
 double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::Mat& part,
                     const cv::Rect& box, double z_above) {
   cv::Mat ring;
@@ -139,6 +140,50 @@ double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::M
     }
   }
   return n ? double(above) / n : 0.0;
+}
+
+// The share of each side of rect (image pixels; side i runs from corner i to corner i + 1 of
+// rect.points) whose outside, sampled 3 px beyond it at seven points along it, is above z_above
+// in B. Samples with no depth are left out; a side with none has share 0.
+std::array<double, 4> SideCover(const cv::Mat& depth, const CameraModel& camera,
+                                const cv::RotatedRect& rect, double z_above) {
+  cv::Point2f c[4];
+  rect.points(c);
+  std::array<double, 4> share{};
+  for (int i = 0; i < 4; ++i) {
+    const cv::Point2f a = c[i], b = c[(i + 1) % 4];
+    cv::Point2f out(b.y - a.y, a.x - b.x);  // a normal of the side
+    const float n = std::hypot(out.x, out.y);
+    if (n < 1) continue;
+    out *= 1.0f / n;
+    if (out.dot(0.5f * (a + b) - rect.center) < 0) out = -out;
+    int valid = 0, above = 0;
+    for (int k = 0; k < 7; ++k) {
+      const cv::Point2f p = a + (b - a) * (0.15f + 0.7f * k / 6.0f) + 3.0f * out;
+      const int u = cvRound(p.x), v = cvRound(p.y);
+      if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
+      const float d = depth.at<float>(v, u);
+      if (!(d > 0) || !std::isfinite(d)) continue;
+      ++valid;
+      above += camera.PointAtDepth_B(u, v, d).z() > z_above;
+    }
+    if (valid) share[i] = double(above) / valid;
+  }
+  return share;
+}
+
+// Whether a brick of the family could continue past one side of a part measured e_along x
+// e_side m (e_side: the side's length, e_along: the part's extent at right angles to it): a
+// member with a side of e_side's and the other longer than e_along by half a stud's pitch.
+bool LongerMemberPast(const std::vector<FamilyMember>& family, double e_along, double e_side,
+                      double tolerance) {
+  constexpr double kLonger = 0.004;  // m
+  for (const FamilyMember& f : family) {
+    if ((std::abs(f.width - e_side) <= tolerance * f.width && f.length > e_along + kLonger) ||
+        (std::abs(f.length - e_side) <= tolerance * f.length && f.width > e_along + kLonger))
+      return true;
+  }
+  return false;
 }
 
 // The rectangle of a part from its coverage-weighted moments: interior pixels weigh 1, the
@@ -763,7 +808,26 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         return;
       }
     }
-    if (partly_hidden) {
+    // Something taller along a side past which a longer brick of the family could go on: the
+    // part may be the visible end of that brick, whose centre is elsewhere (lighting seeds
+    // 16000, 16021, 17035: a third of a 2x6 beside a hand, read as a 2x2 or a 2x3 13-16 mm
+    // from the 2x6's centre). It is reported, not graspable: no grasp at a centre that may not
+    // be the brick's, and no push under the hand.
+    bool may_continue = false;
+    if (partly_hidden && m >= 0 && !on_side) {
+      const std::array<double, 4> cover = SideCover(ctx.depth, cam, rect, z_top + kCoverRise);
+      for (int i = 0; i < 4; ++i) {
+        const bool long_side = (i % 2 == 0) == (l01 >= l12);
+        may_continue =
+            may_continue || (cover[i] >= kSideHidden &&
+                             LongerMemberPast(cfg.family, long_side ? width : length,
+                                              long_side ? length : width, cfg.size_tolerance));
+      }
+    }
+    if (may_continue) {
+      brick.graspable = false;
+      brick.note = kNoteMayContinueHidden;
+    } else if (partly_hidden) {
       brick.note = brick.graspable ? "partly beside or under something taller"
                                    : "partly beside or under something taller, not graspable";
     }

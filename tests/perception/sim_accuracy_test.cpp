@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 struct Tally {
   int truth = 0, matched = 0, detections = 0, false_positives = 0;
   int connected_flagged = 0;  // L/T shapes reported whole and flagged not graspable
+  int hidden_flagged = 0;     // pieces of partly hidden bricks flagged (kNoteMayContinueHidden)
   std::vector<double> centre_err_m, yaw_err_rad;
   std::vector<std::string> misses;
   std::vector<double> detect_ms;  // wall time of each Detect call
@@ -107,11 +108,33 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     }
     return false;
   };
+  // The end of a brick that something taller (a hand) hides in part must be flagged: not
+  // graspable, perhaps going on under it. Such a flagged detection on the footprint of a brick
+  // of its colour is right and not counted (its centre is the visible piece's, not the brick's);
+  // a graspable one there is a false positive.
+  auto on_hidden_brick = [&](const Brick& d) {
+    for (const auto& b : bricks) {
+      if (b["colour"] != d.colour) continue;
+      const Eigen::Vector2d rel = d.centre_B.head<2>() - Eigen::Vector2d(b["x"], b["y"]);
+      const double yaw = b["yaw"];
+      const Eigen::Vector2d axis(std::cos(yaw), std::sin(yaw));
+      const double along = std::abs(rel.dot(axis));
+      const double across = std::abs(rel.x() * axis.y() - rel.y() * axis.x());
+      if (along < 0.5 * b["size"][0].get<double>() && across < 0.5 * b["size"][1].get<double>())
+        return true;
+    }
+    return false;
+  };
   for (size_t i = 0; i < result.bricks.size(); ++i) {
     const Brick& d = result.bricks[i];
     if (d.colour != "red" && d.colour != "blue") continue;
     if (!det_explained[i] && !d.graspable && on_connected_shape(d)) {
       ++t.connected_flagged;
+      continue;
+    }
+    if (!det_explained[i] && !d.graspable && d.note == kNoteMayContinueHidden &&
+        on_hidden_brick(d)) {
+      ++t.hidden_flagged;
       continue;
     }
     ++t.detections;
@@ -201,12 +224,15 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
       const double recall = t->truth ? double(t->matched) / t->truth : 1.0;
       const double precision =
           t->detections ? double(t->detections - t->false_positives) / t->detections : 1.0;
+      // Also with the flagged pieces of hidden bricks counted as false detections.
+      const int all = t->detections + t->hidden_flagged;
+      const double strict = all ? double(t->detections - t->false_positives) / all : 1.0;
       std::printf(
           "%s seeds %d..%d, %s: truth %d matched %d detections %d false %d | recall %.4f "
-          "precision %.4f | L/T flagged %d | centre p95 %.2f mm | yaw p95 %.2f deg (%zu "
-          "elongated)\n",
+          "precision %.4f | L/T flagged %d | hidden pieces flagged %d (precision %.4f with them "
+          "false) | centre p95 %.2f mm | yaw p95 %.2f deg (%zu elongated)\n",
           scene.c_str(), seeds.front(), seeds.back(), mode, t->truth, t->matched, t->detections,
-          t->false_positives, recall, precision, t->connected_flagged,
+          t->false_positives, recall, precision, t->connected_flagged, t->hidden_flagged, strict,
           1000 * Percentile(t->centre_err_m, 0.95), 180 / M_PI * Percentile(t->yaw_err_rad, 0.95),
           t->yaw_err_rad.size());
       // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
@@ -286,7 +312,8 @@ const Brick* Near(const DetectionResult& r, const std::string& colour, double u,
 // Lighting seed 10057: a forearm lies over a red 2x4 (78% of it seen) and most of a red 2x6
 // (22% seen). From colour alone the 2x6's corner reads as a graspable 1x2 a hand's width from
 // the brick's centre; in depth the arm is above both: the 2x6's corner is rejected as mostly
-// hidden, the 2x4 is noted as partly under something taller (and still measured a 2x4).
+// hidden, the 2x4 is noted as partly under something taller (and still measured a 2x4); the
+// arm is over one of its ends, where a 2x6 could go on, so it is not graspable.
 TEST(SimFrames, ABrickUnderAnArmIsPartlyHiddenInDepth) {
   const Rendered f = Render("scenes/lighting.yaml", 10057);
   ASSERT_EQ(f.depth.type(), CV_32F);
@@ -304,7 +331,8 @@ TEST(SimFrames, ABrickUnderAnArmIsPartlyHiddenInDepth) {
   EXPECT_TRUE(rejected);
   const Brick* partly = Near(with_depth, "red", 326, 181, 8);
   ASSERT_NE(partly, nullptr);
-  EXPECT_EQ(partly->note.rfind("partly beside or under", 0), 0u) << partly->note;
+  EXPECT_EQ(partly->note, kNoteMayContinueHidden);
+  EXPECT_FALSE(partly->graspable);
   EXPECT_EQ(partly->size, "2x4");
   // The bricks in the open are as they were.
   const Brick* open = Near(with_depth, "red", 326, 272, 8);
@@ -405,6 +433,35 @@ TEST(SimFrames, TheLargestBrickBesideAnArmIsWholeNotHidden) {
   ASSERT_NE(b, nullptr);
   EXPECT_EQ(b->size, "2x6");
   EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
+}
+
+// Lighting seed 16000: a hand lies over two thirds of a red 2x6. The third seen beside it
+// measures as a 2x2, 15 mm from the 2x6's centre. From colour alone it is a graspable 2x2; in
+// depth the hand is above one end of it, where a longer brick could go on: it is reported,
+// not graspable, and noted so that the controller neither grasps nor pushes it.
+TEST(SimFrames, TheVisibleEndOfABrickUnderAHandIsNotGraspable) {
+  const Rendered f = Render("scenes/lighting.yaml", 16000);
+  const nlohmann::json* hidden = TruthNear(f, "red", 133.7, 262.2);
+  ASSERT_NE(hidden, nullptr) << "the scene no longer has the brick: this test needs another seed";
+  ASSERT_EQ((*hidden)["size_name"], "2x6");
+  ASSERT_LT(double((*hidden)["visible_fraction"]), 0.5);
+  Perception perception;
+  const Brick* seen = Near(perception.Detect(f.bgr, &f.camera, cv::Mat()), "red", 134, 272, 8);
+  ASSERT_NE(seen, nullptr);
+  EXPECT_TRUE(seen->graspable);
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  const Brick* piece = Near(r, "red", 134, 272, 8);
+  ASSERT_NE(piece, nullptr);
+  EXPECT_FALSE(piece->graspable);
+  EXPECT_EQ(piece->note, kNoteMayContinueHidden);
+  EXPECT_GT(std::hypot(piece->centre_B.x() - double((*hidden)["x"]),
+                       piece->centre_B.y() - double((*hidden)["y"])),
+            0.010);
+  // The bricks in the open are graspable as before.
+  for (const Brick& b : r.bricks) {
+    if (&b == piece) continue;
+    EXPECT_TRUE(b.graspable) << b.colour << " at " << b.u << "," << b.v;
+  }
 }
 
 // Lighting seed 14009: a warm light, so the table's white balance turns the arm's grey
