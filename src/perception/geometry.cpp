@@ -124,6 +124,7 @@ constexpr double kCoverRise = 0.015;    // m above the part's top
 constexpr double kPartlyHidden = 0.15;  // share of the ring: partly hidden, no row
 constexpr double kMostlyHidden = 0.34;  // share of the ring: mostly hidden, rejected
 constexpr double kSideHidden = 0.5;     // share of a side's outside: something taller past it
+constexpr double kOnTheTable = 0.004;   // m: a part's top below this is the table's
 double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::Mat& part,
                     const cv::Rect& box, double z_above) {
   cv::Mat ring;
@@ -698,6 +699,12 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     bool mostly_hidden = false;  // along most of it
     if (!ctx.depth.empty()) {
       const double z = TopHeightFromDepth(ctx.depth, cam, part, box);
+      // A region of a brick's colour whose top in depth is the table's is no brick but a
+      // shadow or a light's tint on the table (lighting seed 19027: under a warm light the
+      // balance turns the pole's and the arm's crossed shadows blue, six "bricks" of them). A
+      // brick's top is at least its narrowest side above the table (7.8 mm on its side).
+      if (std::isfinite(z) && z < cfg.table.z + kOnTheTable)
+        return reject("flat on the table in depth: a shadow or a tint, not a brick");
       if (std::isfinite(z) && z > cfg.table.z + 0.002) z_top = z, depth_top = true;
       // Something taller along a part of its outline may lie over it (an arm, a hand) or
       // stand beside it (a bin wall, a cylinder): the part seen may not be the brick's whole

@@ -464,6 +464,34 @@ TEST(SimFrames, TheVisibleEndOfABrickUnderAHandIsNotGraspable) {
   }
 }
 
+// Lighting seed 19027: under a warm light the table's white balance turns the pole's and the
+// arm's crossed shadows blue enough to pass for bricks (no blue brick lies there). From colour
+// alone they are detections; in depth their top is the table's, and they are rejected so.
+TEST(SimFrames, AShadowTintedABricksColourIsFlatOnTheTableInDepth) {
+  const Rendered f = Render("scenes/lighting.yaml", 19027);
+  auto in_shadow = [](double u, double v) { return u > 240 && u < 320 && v < 100; };
+  for (const auto& t : f.truth["bricks"])
+    ASSERT_FALSE(t["colour"] == "blue" && in_shadow(t["u"], t["v"])) << "a blue brick lies there";
+  Perception perception;
+  const DetectionResult colour_only = perception.Detect(f.bgr, &f.camera);
+  EXPECT_TRUE(
+      std::any_of(colour_only.bricks.begin(), colour_only.bricks.end(),
+                  [&](const Brick& b) { return b.colour == "blue" && in_shadow(b.u, b.v); }))
+      << "the shadows no longer read blue: this test needs another seed";
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  for (const Brick& b : r.bricks)
+    EXPECT_FALSE(b.colour == "blue" && in_shadow(b.u, b.v))
+        << b.size << " at " << b.u << "," << b.v;
+  EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(), [&](const Rejection& j) {
+    return j.colour == "blue" && in_shadow(j.u, j.v) && j.reason.rfind("flat on the table", 0) == 0;
+  }));
+  // The bricks are all found as before.
+  for (const auto& t : f.truth["bricks"]) {
+    if (!t["visible"].get<bool>()) continue;
+    EXPECT_NE(Near(r, t["colour"], t["u"], t["v"], 6), nullptr) << t["colour"] << " id " << t["id"];
+  }
+}
+
 // Lighting seed 14009: a warm light, so the table's white balance turns the arm's grey
 // shadow bands pale blue (chroma 11 deg, blue's floor is 10). A blue 2x4 half in one band and
 // a blue 2x3 wholly in another were in the bands' blobs, rejected whole as tinted shadows;
