@@ -743,16 +743,6 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
       width -= std::abs(s.dot(b));
       if (width > length) std::swap(width, length);
     }
-    // A part mostly ringed by something taller is a piece of a hidden brick, unless it is
-    // already the family's largest brick: that one is whole, lying along the taller thing
-    // (lighting seed 14030: a red 2x6 beside a forearm, 38% of its ring above it).
-    if (mostly_hidden) {
-      const FamilyMember* largest = LargestMember(cfg.family);
-      const bool whole =
-          largest && std::abs(length - largest->length) <= cfg.size_tolerance * largest->length &&
-          std::abs(width - largest->width) <= cfg.size_tolerance * largest->width;
-      if (!whole) return reject("mostly hidden: something taller lies over it");
-    }
     double yaw = std::atan2(axis_B.y(), axis_B.x());
     if (yaw < 0) yaw += M_PI;
     if (yaw >= M_PI) yaw -= M_PI;
@@ -773,6 +763,28 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         if (e <= cfg.size_tolerance && std::abs(h - f.width) <= 0.003 && (m < 0 || e < err))
           m = static_cast<int>(i), err = e, on_side = true;
       }
+    // Something taller along a side past which a longer brick of the family could go on: the
+    // part may be the visible end of that brick, whose centre is elsewhere (lighting seeds
+    // 16000, 16021, 17035: a third of a 2x6 beside a hand, read as a 2x2 or a 2x3 13-16 mm
+    // from the 2x6's centre). It is reported, not graspable: no grasp at a centre that may not
+    // be the brick's, and no push under the hand.
+    bool may_continue = false;
+    if (partly_hidden && m >= 0 && !on_side) {
+      const std::array<double, 4> cover = SideCover(ctx.depth, cam, rect, z_top + kCoverRise);
+      for (int i = 0; i < 4; ++i) {
+        const bool long_side = (i % 2 == 0) == (l01 >= l12);
+        may_continue =
+            may_continue || (cover[i] >= kSideHidden &&
+                             LongerMemberPast(cfg.family, long_side ? width : length,
+                                              long_side ? length : width, cfg.size_tolerance));
+      }
+    }
+    // A part mostly ringed by something taller is a piece of a hidden brick, unless it is a
+    // brick of the family no longer one of which could go on under the taller thing: whole,
+    // lying along it (lighting seed 14030: a red 2x6 beside a forearm, 38% of its ring above
+    // it; seed 20033: a blue 2x3 89% seen, its long side along a forearm's edge).
+    if (mostly_hidden && (m < 0 || on_side || may_continue))
+      return reject("mostly hidden: something taller lies over it");
     // Its top in depth well above a brick's lying flat (studs included), and it is no brick
     // on its side: a tool or other tall thing, not bricks (a red tool's 18.9 mm top measured
     // 18 mm wide there, and read as a row of three bricks).
@@ -813,22 +825,6 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
           ctx.result->bricks.push_back(piece);
         }
         return;
-      }
-    }
-    // Something taller along a side past which a longer brick of the family could go on: the
-    // part may be the visible end of that brick, whose centre is elsewhere (lighting seeds
-    // 16000, 16021, 17035: a third of a 2x6 beside a hand, read as a 2x2 or a 2x3 13-16 mm
-    // from the 2x6's centre). It is reported, not graspable: no grasp at a centre that may not
-    // be the brick's, and no push under the hand.
-    bool may_continue = false;
-    if (partly_hidden && m >= 0 && !on_side) {
-      const std::array<double, 4> cover = SideCover(ctx.depth, cam, rect, z_top + kCoverRise);
-      for (int i = 0; i < 4; ++i) {
-        const bool long_side = (i % 2 == 0) == (l01 >= l12);
-        may_continue =
-            may_continue || (cover[i] >= kSideHidden &&
-                             LongerMemberPast(cfg.family, long_side ? width : length,
-                                              long_side ? length : width, cfg.size_tolerance));
       }
     }
     if (may_continue) {
