@@ -435,6 +435,23 @@ TEST(SimFrames, TheLargestBrickBesideAnArmIsWholeNotHidden) {
   EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
 }
 
+// Lighting seed 20033: a blue 2x3, 89% seen, lies with a long side along a forearm's edge;
+// most of its ring is above it in depth. It was rejected as mostly hidden. No longer brick of
+// the family has a 2x3's length across it, so nothing more of it can lie under the arm: it is
+// kept, graspable, where it is.
+TEST(SimFrames, ABrickMostlyRingedByAnArmIsKeptWhenNoLongerOneCouldGoOn) {
+  const Rendered f = Render("scenes/lighting.yaml", 20033);
+  const nlohmann::json* truth = TruthNear(f, "blue", 288.9, 143.4);
+  ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
+  Perception perception;
+  const Brick* b = Near(perception.Detect(f.bgr, &f.camera, f.depth), "blue", 289, 143, 6);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(b->size, "2x3");
+  EXPECT_TRUE(b->graspable);
+  EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
+  ExpectAtTruth(*b, *truth, 0.002);
+}
+
 // Lighting seed 16000: a hand lies over two thirds of a red 2x6. The third seen beside it
 // measures as a 2x2, 15 mm from the 2x6's centre. From colour alone it is a graspable 2x2; in
 // depth the hand is above one end of it, where a longer brick could go on: it is reported,
