@@ -392,7 +392,8 @@ TEST(SimFrames, ABrickPaleAtItsEdgesIsGrownToItsTopInDepth) {
   const nlohmann::json* truth = TruthNear(f, "blue", 244, 180);
   ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
   Perception perception;
-  const Brick* whole = Near(perception.Detect(f.bgr, &f.camera, f.depth), "blue", 244, 180, 6);
+  const DetectionResult before = perception.Detect(f.bgr, &f.camera, f.depth);
+  const Brick* whole = Near(before, "blue", 244, 180, 6);
   ASSERT_NE(whole, nullptr);
   ASSERT_EQ(whole->size, "2x2");
   ASSERT_TRUE(whole->note.empty()) << whole->note;
@@ -444,7 +445,8 @@ TEST(SimFrames, ABrickMostlyRingedByAnArmIsKeptWhenNoLongerOneCouldGoOn) {
   const nlohmann::json* truth = TruthNear(f, "blue", 288.9, 143.4);
   ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
   Perception perception;
-  const Brick* b = Near(perception.Detect(f.bgr, &f.camera, f.depth), "blue", 289, 143, 6);
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  const Brick* b = Near(r, "blue", 289, 143, 6);
   ASSERT_NE(b, nullptr);
   EXPECT_EQ(b->size, "2x3");
   EXPECT_TRUE(b->graspable);
@@ -463,7 +465,8 @@ TEST(SimFrames, TheVisibleEndOfABrickUnderAHandIsNotGraspable) {
   ASSERT_EQ((*hidden)["size_name"], "2x6");
   ASSERT_LT(double((*hidden)["visible_fraction"]), 0.5);
   Perception perception;
-  const Brick* seen = Near(perception.Detect(f.bgr, &f.camera, cv::Mat()), "red", 134, 272, 8);
+  const DetectionResult colour_only = perception.Detect(f.bgr, &f.camera, cv::Mat());
+  const Brick* seen = Near(colour_only, "red", 134, 272, 8);
   ASSERT_NE(seen, nullptr);
   EXPECT_TRUE(seen->graspable);
   const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
