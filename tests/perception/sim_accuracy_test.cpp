@@ -164,7 +164,12 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // deep core filled, lighting finds all 63 from colour alone too (precision 0.956), centre
   // p95 0.47 mm in both modes.
   if (scene == "scenes/demo3_clutter.yaml") return {0.90, with_depth ? 0.96 : 0.93, 0.0085, 2.6};
-  if (scene == "scenes/lighting.yaml") return {0.99, with_depth ? 0.98 : 0.93, 0.0006, 2.6};
+  // With depth, pieces of hidden bricks flagged and shadows flat on the table rejected,
+  // lighting reaches the recall and precision on 5000-5009 (1.000 / 1.000) and on
+  // unseen 18000-21039 (recall >= 0.9967, precision >= 0.9967); its yaw p95 here is 2.21 deg
+  // (50 elongated bricks: the third worst), 1.66-1.96 deg there.
+  if (scene == "scenes/lighting.yaml")
+    return {with_depth ? 0.995 : 0.99, with_depth ? 0.995 : 0.93, 0.0006, 2.6};
   return {};
 }
 
