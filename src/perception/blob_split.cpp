@@ -22,11 +22,7 @@ void Luminance(const cv::Mat& bgr, cv::Mat& lum) {
   }
 }
 
-// Parts of blob: the connected components of seeds (0/255, holes filled) of at least 0.3
-// min_part_area are the parts' cores, and every other blob pixel joins the core that reaches
-// it first, all of them growing through the blob a 4-neighbour step at a time. For the cuts
-// here (a line 2-3 px wide, or a distance transform's necks) that is the nearest core, as a
-// distance transform with labels gave at four times the cost (callgrind, clutter 16000-16009).
+// Parts of blob: every blob pixel goes to the nearest connected component of seeds (0/255).
 std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double min_part_area,
                                SplitBuffers& b) {
   cv::findContours(seeds, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
@@ -34,54 +30,14 @@ std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double
   for (auto& c : b.contours) {
     if (cv::contourArea(c) >= 0.3 * min_part_area) kept.push_back(c);
   }
-  if (kept.size() < 2 || kept.size() > 254) return {};
+  if (kept.size() < 2) return {};
   b.markers.create(blob.size(), CV_8U);
-  b.markers.setTo(0);
-  for (size_t i = 0; i < kept.size(); ++i)
-    cv::drawContours(b.markers, kept, int(i), int(i + 1), cv::FILLED);
-  // The first ring: blob pixels outside every core with a core beside them.
-  const int rows = blob.rows, cols = blob.cols;
-  std::vector<cv::Point>& ring = b.ring;
-  std::vector<cv::Point>& next = b.next_ring;
-  ring.clear();
-  auto label_from_neighbours = [&](int y, int x) -> uint8_t {
-    if (x > 0 && b.markers.at<uint8_t>(y, x - 1)) return b.markers.at<uint8_t>(y, x - 1);
-    if (x + 1 < cols && b.markers.at<uint8_t>(y, x + 1)) return b.markers.at<uint8_t>(y, x + 1);
-    if (y > 0 && b.markers.at<uint8_t>(y - 1, x)) return b.markers.at<uint8_t>(y - 1, x);
-    if (y + 1 < rows && b.markers.at<uint8_t>(y + 1, x)) return b.markers.at<uint8_t>(y + 1, x);
-    return 0;
-  };
-  for (int y = 0; y < rows; ++y) {
-    const uint8_t* in = blob.ptr<uint8_t>(y);
-    const uint8_t* m = b.markers.ptr<uint8_t>(y);
-    for (int x = 0; x < cols; ++x)
-      if (in[x] && !m[x] && label_from_neighbours(y, x)) ring.emplace_back(x, y);
-  }
-  // Grow a ring at a time: a ring's pixels take their labels together, from the cores and
-  // the rings before it only.
-  std::vector<uint8_t> labels;
-  while (!ring.empty()) {
-    labels.resize(ring.size());
-    for (size_t i = 0; i < ring.size(); ++i)
-      labels[i] = label_from_neighbours(ring[i].y, ring[i].x);
-    for (size_t i = 0; i < ring.size(); ++i) b.markers.at<uint8_t>(ring[i]) = labels[i];
-    next.clear();
-    for (const cv::Point& p : ring) {
-      const cv::Point around[4] = {{p.x - 1, p.y}, {p.x + 1, p.y}, {p.x, p.y - 1}, {p.x, p.y + 1}};
-      for (const cv::Point& q : around) {
-        if (q.x < 0 || q.y < 0 || q.x >= cols || q.y >= rows) continue;
-        uint8_t& m = b.markers.at<uint8_t>(q);
-        if (m || !blob.at<uint8_t>(q)) continue;
-        m = 255;  // queued (no core has label 255)
-        next.push_back(q);
-      }
-    }
-    for (const cv::Point& q : next) b.markers.at<uint8_t>(q) = 0;
-    std::swap(ring, next);
-  }
+  b.markers.setTo(255);
+  for (size_t i = 0; i < kept.size(); ++i) cv::drawContours(b.markers, kept, int(i), 0, cv::FILLED);
+  cv::distanceTransform(b.markers, b.dist, b.labels, cv::DIST_L2, 3, cv::DIST_LABEL_CCOMP);
   std::vector<cv::Mat> parts;
-  for (size_t i = 0; i < kept.size(); ++i) {
-    cv::Mat part = (b.markers == int(i + 1)) & blob;
+  for (auto& c : kept) {
+    cv::Mat part = (b.labels == b.labels.at<int>(c[0])) & blob;
     if (cv::countNonZero(part) >= min_part_area) parts.push_back(part);
   }
   if (parts.size() < 2) return {};

@@ -12,7 +12,6 @@ namespace brickkit::perception {
 struct SplitBuffers {
   cv::Mat lum, blackhat, core, dist, markers, seeds, labels, part;
   std::vector<std::vector<cv::Point>> contours;
-  std::vector<cv::Point> ring, next_ring;  // GrowParts' growth fronts
 };
 
 // blob: CV_8U 0/255 filled mask of one connected blob; bgr: the image patch under it (same

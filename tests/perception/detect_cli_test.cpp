@@ -152,11 +152,14 @@ TEST_F(DetectCliTest, DepthFileProblems) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("one channel"), std::string::npos) << r.err;
 
-  // A table 0.95 m below the camera everywhere: the brick's top is not above the table in
-  // depth, so its height is the family's, and it is found as without depth.
+  // A table 0.95 m below the camera everywhere: depth says nothing stands on it, so the
+  // drawn brick is a patch of colour on the table (a tinted shadow, say), rejected so.
   r = Detect(image_ + " --camera " + camera + " --depth " + depth);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["detections"].size(), 1u);
+  const nlohmann::json flat = nlohmann::json::parse(r.out);
+  EXPECT_EQ(flat["detections"].size(), 0u);
+  ASSERT_EQ(flat["rejected"].size(), 1u);
+  EXPECT_EQ(flat["rejected"][0]["reason"].get<std::string>().rfind("flat on the table", 0), 0u);
 }
 
 TEST_F(DetectCliTest, ConfigFileProblems) {
