@@ -428,35 +428,35 @@ TEST(SimFrames, ABrickPaleAtItsEdgesIsGrownToItsTopInDepth) {
   EXPECT_EQ(CountNear(r, 244, 180, 15), 1);
 }
 
-// Lighting seed 14030: a red 2x6 lies along a forearm, wholly seen, 38% of its ring above it
-// in depth. It was rejected as mostly hidden, as a piece of a brick under an arm is; the
-// family's largest brick is no piece of a larger one, so it is kept, noted.
-TEST(SimFrames, TheLargestBrickBesideAnArmIsWholeNotHidden) {
-  const Rendered f = Render("scenes/lighting.yaml", 14030);
-  Perception perception;
-  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
-  const Brick* b = Near(r, "red", 187, 320, 6);
-  ASSERT_NE(b, nullptr);
-  EXPECT_EQ(b->size, "2x6");
-  EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
-}
-
-// Lighting seed 20033: a blue 2x3, 89% seen, lies with a long side along a forearm's edge;
-// most of its ring is above it in depth. It was rejected as mostly hidden. No longer brick of
-// the family has a 2x3's length across it, so nothing more of it can lie under the arm: it is
-// kept, graspable, where it is.
+// A brick mostly ringed by something taller in depth was rejected as mostly hidden, as a
+// piece of a brick under an arm is. Where no longer brick of the family could go on under the
+// taller thing past any side, it is whole, and kept, graspable, where it is:
+// - lighting seed 14030: a red 2x6 (the family's largest) along a forearm, wholly seen, 38%
+//   of its ring above it;
+// - lighting seed 20033: a blue 2x3, 89% seen, a long side along a forearm's edge (no brick
+//   has a 2x3's length across it).
 TEST(SimFrames, ABrickMostlyRingedByAnArmIsKeptWhenNoLongerOneCouldGoOn) {
-  const Rendered f = Render("scenes/lighting.yaml", 20033);
-  const nlohmann::json* truth = TruthNear(f, "blue", 288.9, 143.4);
-  ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
-  Perception perception;
-  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
-  const Brick* b = Near(r, "blue", 289, 143, 6);
-  ASSERT_NE(b, nullptr);
-  EXPECT_EQ(b->size, "2x3");
-  EXPECT_TRUE(b->graspable);
-  EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
-  ExpectAtTruth(*b, *truth, 0.002);
+  struct Case {
+    int seed;
+    const char* colour;
+    double u, v;
+    const char* size;
+  };
+  for (const Case& c :
+       {Case{14030, "red", 187, 320, "2x6"}, Case{20033, "blue", 289, 143, "2x3"}}) {
+    SCOPED_TRACE("lighting seed " + std::to_string(c.seed));
+    const Rendered f = Render("scenes/lighting.yaml", c.seed);
+    const nlohmann::json* truth = TruthNear(f, c.colour, c.u, c.v);
+    ASSERT_NE(truth, nullptr) << "the scene no longer has the brick: this test needs another seed";
+    Perception perception;
+    const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+    const Brick* b = Near(r, c.colour, c.u, c.v, 6);
+    ASSERT_NE(b, nullptr);
+    EXPECT_EQ(b->size, c.size);
+    EXPECT_TRUE(b->graspable);
+    EXPECT_EQ(b->note.rfind("partly beside or under", 0), 0u) << b->note;
+    ExpectAtTruth(*b, *truth, 0.002);
+  }
 }
 
 // Lighting seed 16000: a hand lies over two thirds of a red 2x6. The third seen beside it
