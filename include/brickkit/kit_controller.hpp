@@ -112,6 +112,7 @@ class KitController {
     // The same for the largest stocked brick that has the side the fingers measured.
     double largest_area = 0;
     double largest_side_area = 0;
+    double grip_width = 0;  // m, the side the fingers closed on
   };
   // What the bin should show of `target`, let go at `slot`.
   Released LetGo(const Target& target, const Eigen::Vector2d& slot) const;

@@ -498,6 +498,7 @@ Order KitController::CountBin(const DetectionResult& detections,
     Eigen::Vector2d xy;
     double area = 0;     // m^2 seen of it from above
     bool whole = false;  // a detection measured as one whole family member
+    std::string size;    // the member it measured as, if whole
   };
   // Less than this (m^2) is not a brick: a few pixels of a shadow tinted a brick's colour. The
   // smallest face of the family (a 1x2's end, 7.8 x 9.6 mm) shows more than twice as much.
@@ -513,7 +514,9 @@ Order KitController::CountBin(const DetectionResult& detections,
       ++bin_surface;
       continue;
     }
-    blobs.push_back({b.colour, b.centre_B.head<2>(), b.length * b.width, MeasuredAsOneBrick(b)});
+    const bool whole = MeasuredAsOneBrick(b);
+    blobs.push_back(
+        {b.colour, b.centre_B.head<2>(), b.length * b.width, whole, whole ? b.size : ""});
   }
   // A region of a brick colour four times the largest brick is not bricks in their slots: part
   // of the bin's own surface in a coloured light (regression 17119: 79 cm^2 of "blue" along a
@@ -543,7 +546,7 @@ Order KitController::CountBin(const DetectionResult& detections,
       bin_surface += area >= kNotABrick;
       continue;
     }
-    blobs.push_back({r.colour, p->head<2>(), area});
+    blobs.push_back({r.colour, p->head<2>(), area, false, ""});
   }
   if (bin_surface > 0 && left_out != nullptr) {
     const std::string note =
@@ -569,6 +572,7 @@ Order KitController::CountBin(const DetectionResult& detections,
     int whole = 0;                    // whole bricks seen in it
     int pieces = 0;                   // other blobs in it that are not specks
     std::vector<double> whole_areas;  // m^2, of each whole brick
+    std::vector<std::string> whole_sizes;
   };
   std::map<int, Group> groups;
   for (size_t i = 0; i < blobs.size(); ++i) {
@@ -579,6 +583,7 @@ Order KitController::CountBin(const DetectionResult& detections,
     if (blobs[i].whole) {
       ++g.whole;
       g.whole_areas.push_back(blobs[i].area);
+      g.whole_sizes.push_back(blobs[i].size);
     } else if (blobs[i].area >= 0.3e-4)
       ++g.pieces;
   }
@@ -611,10 +616,37 @@ Order KitController::CountBin(const DetectionResult& detections,
         used.push_back(c.released);
       }
   }
-  for (const auto& [id, g] : groups) {
+  for (auto& [id, g] : groups) {
     if (g.area < kNotABrick) continue;
-    int n = 1;
     const Released* nearest = match.count(id) ? match.at(id) : nullptr;
+    // A whole brick larger than the one let go here, with no side the fingers closed on, is
+    // not part of it: another brick (one that fell from the fingers and landed beside the
+    // slot). It counts one, and the rest of the group is weighed against the brick let go
+    // (regression 19068: a fallen 2x3 beside a 1x2's slot, weighed against the 1x2, had counted
+    // as four).
+    int others = 0;
+    if (nearest && nearest->grip_width > 0 && nearest->area > 0) {
+      constexpr double kSideTolerance = 0.0012;  // m, as LetGo matches the fingers' side
+      for (size_t k = 0; k < g.whole_sizes.size();) {
+        const BrickSize& s = BrickSizeByName(g.whole_sizes[k]);
+        const bool has_grip_side = std::abs(s.width - nearest->grip_width) <= kSideTolerance ||
+                                   std::abs(s.length - nearest->grip_width) <= kSideTolerance;
+        if (has_grip_side || s.length * s.width <= nearest->area) {
+          ++k;
+          continue;
+        }
+        ++others;
+        g.area -= g.whole_areas[k];
+        --g.whole;
+        g.whole_areas.erase(g.whole_areas.begin() + k);
+        g.whole_sizes.erase(g.whole_sizes.begin() + k);
+      }
+      if (others > 0 && g.area < kNotABrick) {
+        found[g.colour] += others;
+        continue;
+      }
+    }
+    int n = 1;
     // A narrow brick (1x4, 1x2) can land on its side, showing more than its top (and, near the
     // bin's walls, some of a side face in perspective): that is one brick, not two.
     constexpr double kSecondBrickOverSide = 1.25;
@@ -646,7 +678,7 @@ Order KitController::CountBin(const DetectionResult& detections,
         std::any_of(g.whole_areas.begin(), g.whole_areas.end(),
                     [&](double a) { return std::abs(a - nearest->area) <= 0.2 * nearest->area; });
     if (g.whole > 0 && released_seen_whole) n = std::max(n, g.whole + g.pieces);
-    found[g.colour] += n;
+    found[g.colour] += n + others;
   }
   return found;
 }
@@ -694,6 +726,7 @@ KitController::Released KitController::LetGo(const Target& target,
                                              const Eigen::Vector2d& slot) const {
   const Brick& b = target.brick;
   Released let_go{slot, b.colour};
+  let_go.grip_width = target.width;
   if (b.size.empty()) return let_go;
   // A size the cell does not stock was a misreading (part of the brick hidden): it is the
   // smallest stocked size at least that large, as the bin will show it.
@@ -1189,6 +1222,16 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       double ts = now();
       if (!Move(segment("approach"), nullptr, &report).ok()) break;
       verify_bin(false);  // the arm is away from the bin now
+      if (!remaining().count(b.colour)) {
+        // That count found the bin already holds this colour's share: a brick dropped on the
+        // way fell in. One more would over-fill the kit (regression 19068 put a red 1x2 in
+        // after a fallen 2x3 was counted here), so this one stays on the table.
+        pick.outcome = "not_needed";
+        pick.phases_s["approach"] = now() - ts;
+        pick.cycle_s = now() - pick_start;
+        record(pick);
+        continue;
+      }
       if (std::abs(backend_.gripper->state().width - target->opening) > 0.002)
         backend_.gripper->Move(target->opening, kOpenSpeed);
       pick.phases_s["approach"] = now() - ts;

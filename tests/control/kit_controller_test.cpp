@@ -8,6 +8,7 @@
 #include "brickkit/kit_controller.hpp"
 #include "brickkit/limit_checker.hpp"
 #include "brickkit/sim_backend.hpp"
+#include "brickkit/trial.hpp"
 #include "test_util.hpp"
 
 namespace brickkit {
@@ -231,6 +232,45 @@ TEST(Kitting, ABrickThatSlidFromItsSlotIsNotTakenForItsNeighbour) {
   const Order order = {{"red", 2}, {"blue", 2}};
   const KitRun r = Kit("regression", 14186, order);
   ExpectRightKit(r, order);
+}
+
+// A kit as `brickkit run` makes it (the campaign's trial, the cell's own configuration).
+KitRun Trial(const std::string& scene, uint64_t seed, const Order& order) {
+  static const Chain chain = Chain::FromUrdfFile(SourcePath("models/panda/panda.urdf"));
+  TrialSpec spec;
+  spec.scene = LoadSceneSpec(SourcePath("scenes/" + scene + ".yaml"));
+  spec.cell = LoadCellConfig(SourcePath("config/cell.yaml"));
+  ApplyLayout(spec.scene, &spec.cell);
+  spec.perception = DefaultPerceptionConfig();
+  spec.chain = &chain;
+  spec.order = order;
+  spec.seed = seed;
+  KitRun r;
+  r.report = RunSimTrial(spec).report;
+  r.bin_truth = r.report.bin_truth.value_or(Order{});
+  return r;
+}
+
+// Regression seed 19068: a red 2x3 slips from the fingers on the way and falls into the bin,
+// beside the slot the next red (a 1x2) is let go at. The fallen 2x3 was weighed against the
+// 1x2 as four of them: red 5 counted for a bin holding 3. A whole brick larger than the one
+// let go, with no side the fingers closed on, counts once.
+TEST(Kitting, AFallenBrickBesideASlotIsCountedOnceNotAsMultiplesOfTheBrickLetGoThere) {
+  const Order order = {{"red", 3}, {"blue", 2}};
+  const KitRun r = Trial("regression", 19068, order);
+  ExpectRightKit(r, order);
+  EXPECT_TRUE(Warned(r.report, "fell from the fingers is in the bin"));
+}
+
+// The same seed ordering red 2: once the count taken on the way to the next red shows the
+// fallen 2x3 in the bin, red is complete, and that red stays on the table (it went in as a
+// third red: a wrong kit).
+TEST(Kitting, ABrickNoLongerNeededOnceADroppedOneIsSeenInTheBinIsNotPicked) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Trial("regression", 19068, order);
+  ExpectRightKit(r, order);
+  EXPECT_TRUE(std::any_of(r.report.picks.begin(), r.report.picks.end(),
+                          [](const PickRecord& p) { return p.outcome == "not_needed"; }));
 }
 
 // Regression seed 14033: the push that probed a red "2x2" left it against a 1x2, seen as a
