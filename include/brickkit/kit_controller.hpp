@@ -67,6 +67,9 @@ class KitController {
   std::optional<bool> PairProbe(const Brick& b, double* push_yaw) const;
   // How often the blob at `xy` has been pushed, following it where it went.
   int TimesPushed(const Eigen::Vector2d& xy) const;
+  // Whether a blob at xy that needs a push along (or across) was pushed near here only the
+  // other way: a pair pushed side by side can end up end to end.
+  bool PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const;
   // Where blobs were pushed, and about where each went if it moved whole.
   std::vector<Eigen::Vector2d> Probed() const;
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
@@ -122,6 +125,7 @@ class KitController {
   std::vector<Eigen::Vector2d> pushed_;     // where blobs were pushed this run
   std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
   std::vector<std::string> pushed_size_;    // the size it was seen as
+  std::vector<bool> pushed_along_;          // pushed along (side by side) or across (end to end)
   std::vector<int> push_count_;             // how often that blob had been pushed, this one too
   Frame last_frame_;
   int frame_index_ = 0;

@@ -30,6 +30,8 @@ double Since(Clock::time_point t0) {
 }
 
 constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maximum)
+// A blob found within this of where one was pushed, or of where that one went, is that blob.
+constexpr double kSameBlob = 0.03;  // m
 // Around a target, this far (m) must be in view before it is picked: the longest brick's half
 // length and a touching neighbour's width. Higher than kArmAbove (m) is the arm, not a brick.
 constexpr double kLookAround = 0.04, kArmAbove = 0.06;
@@ -231,11 +233,13 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
     if (!b.has_pose || !need.count(b.colour) || (b.graspable && MeasuredAsOneBrick(b))) continue;
     if (b.centre_B.z() > 0.03) continue;             // not a blob lying on the table
     if (b.note == kNoteMayContinueHidden) continue;  // under a hand or an arm, perhaps
-    if (TimesPushed(b.centre_B.head<2>()) >= 2) continue;
     // Side by side (wider than any one brick): push one half along the long axis. End to end:
-    // push one end across.
-    if (PushBlob(b, b.width > 0.020, cobot, "touching bricks, read as no one brick", report))
-      return true;
+    // push one end across. Twice at most, or a third time if it was pushed only the other way
+    // so far (regression 19114: two 2x4 side by side, pushed along twice, ended end to end).
+    const bool along = b.width > 0.020;
+    const int times = TimesPushed(b.centre_B.head<2>());
+    if (times >= 3 || (times == 2 && !PushedOnlyTheOtherWay(b.centre_B.head<2>(), along))) continue;
+    if (PushBlob(b, along, cobot, "touching bricks, read as no one brick", report)) return true;
   }
   // A blob of a needed colour that perception read as no brick at all (three bricks in a
   // clump, one partly over another): too large for one brick, it is shoved along x through one
@@ -368,12 +372,21 @@ std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw) c
 int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
   // A blob that moved whole is found again near where it was pushed to: it carries the count
   // of that push (a blob shoved along the table is not pushed again and again).
-  constexpr double kSameBlob = 0.03;  // m
   int times = 0;
   for (size_t i = 0; i < pushed_.size(); ++i)
     if ((pushed_[i] - xy).norm() < kSameBlob || (pushed_to_[i] - xy).norm() < kSameBlob)
       times = std::max(times, push_count_[i]);
   return times;
+}
+
+bool KitController::PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const {
+  bool any = false;
+  for (size_t i = 0; i < pushed_.size(); ++i)
+    if ((pushed_[i] - xy).norm() < kSameBlob || (pushed_to_[i] - xy).norm() < kSameBlob) {
+      if (pushed_along_[i] == along) return false;
+      any = true;
+    }
+  return any;
 }
 
 std::vector<Eigen::Vector2d> KitController::Probed() const {
@@ -398,7 +411,7 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
     // the short one is at (regression 15116: a 2x2 and a 1x2 seen as a 2x3, pushed across the
     // seam, moved together and were kitted as one blue).
     constexpr double kEndContact = 0.007;  // m
-    const Eigen::Vector2d off =
+    const Eigen::Vector2d first_off =
         side_by_side ? n * 0.0105 : a * (0.5 * b.length - kEndContact + 0.009);
     const double extent = side_by_side ? b.length : b.width;
     // The fingers meet the blob's edge and carry it `stroke` on: past its middle, or, near the
@@ -413,74 +426,79 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
                        p.norm() - cell_.reach_min});
     };
     const double out = room(c + dir * extent) >= room(c - dir * extent) ? 1.0 : -1.0;
-    for (const auto& [sense, stroke] :
-         {std::pair{out, 0.5 * extent + 0.01}, std::pair{-out, 0.5 * extent + 0.01},
-          std::pair{out, kShortStroke}, std::pair{-out, kShortStroke}}) {
-      const Eigen::Vector2d start = c + off - sense * dir * (0.5 * extent + kLeadIn);
-      const Eigen::Vector2d end = c + off + sense * dir * (stroke - 0.5 * extent);
-      auto inside = [&](const Eigen::Vector2d& p) { return InFence(cell_, p) && !InBin(p); };
-      // The pushed brick ends up about this far along, and must stay a candidate: its centre
-      // inside the fence with a centimetre to spare (regression 11023 pushed one out), and
-      // within reach (regression 12164 pushed a blue to 0.27 m from the base).
-      // The half or end pushed (a brick of a pair) ends up `stroke` on from where it was, or
-      // up to 2 cm farther (it slides on: regression 13106).
-      const Eigen::Vector2d to = c + sense * dir * stroke;
-      const Eigen::Vector2d beyond = to + sense * dir * 0.01;
-      const Eigen::Vector2d part_to = c + off + sense * dir * stroke;
-      if (!inside(start) || !inside(end) || !inside(beyond) || !InReach(cell_, beyond) ||
-          !InReach(cell_, to) || !InReach(cell_, part_to + sense * dir * 0.02))
-        continue;
-      const auto at_start = HighestUnderPads(last_frame_, start, b.yaw, 0.0);
-      if (at_start && *at_start > 0.002) continue;  // something where the fingers come down
-      if (!RaiseOutOfBin(cobot, report))
-        throw BackendError("the arm stopped on its way up out of the bin");
-      PickMotionOptions motion;
-      motion.hover_z = cell_.clearance_z;
-      motion.motion.cobot = cobot;
-      const Eigen::Vector3d from(start.x(), start.y(), kPushZ);
-      const PickPlan plan = PlanPicks(chain_, backend_.arm->state().q, {{from, b.yaw}}, motion);
-      if (!plan.ok()) continue;
-      MotionOptions slow = motion.motion;
-      slow.speed_scale = 0.2;
-      JointTrajectory push, up;
-      const JointVector& q_down = plan.segments[1].trajectory.positions.back();
-      if (!PlanStraightMove(chain_, q_down,
-                            Eigen::Vector3d((end - start).x(), (end - start).y(), 0), slow,
-                            &push) ||
-          !PlanVerticalMove(chain_, push.positions.back(), cell_.clearance_z - kPushZ,
-                            motion.motion, &up))
-        continue;
-      backend_.gripper->Move(0.0, kOpenSpeed);
-      if (!Move(plan.segments[0].trajectory, nullptr, report).ok() ||
-          !Move(plan.segments[1].trajectory, nullptr, report).ok() ||
-          !Move(push, nullptr, report).ok() || !Move(up, nullptr, report).ok())
-        throw BackendError("the arm stopped while pushing touching bricks apart");
-      // Out of the way of the camera for the next look: where the arm waits after a release,
-      // over the bin (from its rest posture the next approach would be twice as long).
-      if (over_bin_q_) {
-        MotionOptions mo;
-        mo.cobot = cobot;
-        const JointTrajectory back =
-            PlanJointMove(chain_, backend_.arm->state().q, *over_bin_q_, mo);
-        if (ClearsBinWalls(chain_, cell_, back, kPadReach) && !Move(back, nullptr, report).ok())
-          throw BackendError("the arm stopped on its way back from a push");
+    // One half or end first, then the other: near the fence only one of them may have room
+    // (regression 19048: a red 2x6 and 1x2 end to end, the 1x2's end 4 cm from the fence).
+    for (const double half : {1.0, -1.0})
+      for (const auto& [sense, stroke] :
+           {std::pair{out, 0.5 * extent + 0.01}, std::pair{-out, 0.5 * extent + 0.01},
+            std::pair{out, kShortStroke}, std::pair{-out, kShortStroke}}) {
+        const Eigen::Vector2d off = half * first_off;
+        const Eigen::Vector2d start = c + off - sense * dir * (0.5 * extent + kLeadIn);
+        const Eigen::Vector2d end = c + off + sense * dir * (stroke - 0.5 * extent);
+        auto inside = [&](const Eigen::Vector2d& p) { return InFence(cell_, p) && !InBin(p); };
+        // The pushed brick ends up about this far along, and must stay a candidate: its centre
+        // inside the fence with a centimetre to spare (regression 11023 pushed one out), and
+        // within reach (regression 12164 pushed a blue to 0.27 m from the base).
+        // The half or end pushed (a brick of a pair) ends up `stroke` on from where it was, or
+        // up to 2 cm farther (it slides on: regression 13106).
+        const Eigen::Vector2d to = c + sense * dir * stroke;
+        const Eigen::Vector2d beyond = to + sense * dir * 0.01;
+        const Eigen::Vector2d part_to = c + off + sense * dir * stroke;
+        if (!inside(start) || !inside(end) || !inside(beyond) || !InReach(cell_, beyond) ||
+            !InReach(cell_, to) || !InReach(cell_, part_to + sense * dir * 0.02))
+          continue;
+        const auto at_start = HighestUnderPads(last_frame_, start, b.yaw, 0.0);
+        if (at_start && *at_start > 0.002) continue;  // something where the fingers come down
+        if (!RaiseOutOfBin(cobot, report))
+          throw BackendError("the arm stopped on its way up out of the bin");
+        PickMotionOptions motion;
+        motion.hover_z = cell_.clearance_z;
+        motion.motion.cobot = cobot;
+        const Eigen::Vector3d from(start.x(), start.y(), kPushZ);
+        const PickPlan plan = PlanPicks(chain_, backend_.arm->state().q, {{from, b.yaw}}, motion);
+        if (!plan.ok()) continue;
+        MotionOptions slow = motion.motion;
+        slow.speed_scale = 0.2;
+        JointTrajectory push, up;
+        const JointVector& q_down = plan.segments[1].trajectory.positions.back();
+        if (!PlanStraightMove(chain_, q_down,
+                              Eigen::Vector3d((end - start).x(), (end - start).y(), 0), slow,
+                              &push) ||
+            !PlanVerticalMove(chain_, push.positions.back(), cell_.clearance_z - kPushZ,
+                              motion.motion, &up))
+          continue;
+        backend_.gripper->Move(0.0, kOpenSpeed);
+        if (!Move(plan.segments[0].trajectory, nullptr, report).ok() ||
+            !Move(plan.segments[1].trajectory, nullptr, report).ok() ||
+            !Move(push, nullptr, report).ok() || !Move(up, nullptr, report).ok())
+          throw BackendError("the arm stopped while pushing touching bricks apart");
+        // Out of the way of the camera for the next look: where the arm waits after a release,
+        // over the bin (from its rest posture the next approach would be twice as long).
+        if (over_bin_q_) {
+          MotionOptions mo;
+          mo.cobot = cobot;
+          const JointTrajectory back =
+              PlanJointMove(chain_, backend_.arm->state().q, *over_bin_q_, mo);
+          if (ClearsBinWalls(chain_, cell_, back, kPadReach) && !Move(back, nullptr, report).ok())
+            throw BackendError("the arm stopped on its way back from a push");
+        }
+        // Where it was and, if it moved whole (stuck bricks), about where it is now: a blob
+        // pushed twice is not pushed again wherever it went.
+        push_count_.push_back(TimesPushed(c) + 1);
+        pushed_.push_back(c);
+        pushed_to_.push_back(to);
+        pushed_size_.push_back(b.size);
+        pushed_along_.push_back(along);
+        ++report->pushes;
+        if (progress_ != nullptr) {
+          std::ostringstream line;
+          line << std::fixed << std::setprecision(3) << "push: " << b.colour << " "
+               << (b.size.empty() ? "blob" : b.size) << " at (" << c.x() << ", " << c.y() << "), "
+               << (along ? "one half along" : "one end across") << ": " << why;
+          *progress_ << line.str() << "\n" << std::flush;
+        }
+        return true;
       }
-      // Where it was and, if it moved whole (stuck bricks), about where it is now: a blob
-      // pushed twice is not pushed again wherever it went.
-      push_count_.push_back(TimesPushed(c) + 1);
-      pushed_.push_back(c);
-      pushed_to_.push_back(to);
-      pushed_size_.push_back(b.size);
-      ++report->pushes;
-      if (progress_ != nullptr) {
-        std::ostringstream line;
-        line << std::fixed << std::setprecision(3) << "push: " << b.colour << " "
-             << (b.size.empty() ? "blob" : b.size) << " at (" << c.x() << ", " << c.y() << "), "
-             << (along ? "one half along" : "one end across") << ": " << why;
-        *progress_ << line.str() << "\n" << std::flush;
-      }
-      return true;
-    }
   }
   return false;
 }
@@ -767,6 +785,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   pushed_.clear();
   pushed_to_.clear();
   pushed_size_.clear();
+  pushed_along_.clear();
   push_count_.clear();
   over_bin_q_.reset();
   progress_ = options.progress;

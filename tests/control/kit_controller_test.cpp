@@ -273,6 +273,25 @@ TEST(Kitting, ABrickNoLongerNeededOnceADroppedOneIsSeenInTheBinIsNotPicked) {
                           [](const PickRecord& p) { return p.outcome == "not_needed"; }));
 }
 
+// Regression seed 19048: the only red is a 2x6 and a 1x2 end to end, read as one long blob,
+// with the 1x2's end 4 cm from the fence; pushing that end across would take it out. The
+// other end is pushed instead, and the 2x6 then picked alone.
+TEST(Kitting, AnEndToEndPairByTheFenceIsPushedAtItsOtherEnd) {
+  const Order order = {{"red", 1}, {"blue", 1}};
+  const KitRun r = Trial("regression", 19048, order);
+  EXPECT_GE(r.report.pushes, 1);
+  ExpectRightKit(r, order);
+}
+
+// Regression seed 19114: two red 2x4 side by side, probed along twice, ended end to end, which
+// only a push across parts. A blob pushed only the other way gets that third push.
+TEST(Kitting, APairPushedIntoAnotherLayoutGetsAPushTheOtherWay) {
+  const Order order = {{"red", 1}, {"blue", 2}};
+  const KitRun r = Trial("regression", 19114, order);
+  EXPECT_GE(r.report.pushes, 3);
+  ExpectRightKit(r, order);
+}
+
 // Regression seed 14033: the push that probed a red "2x2" left it against a 1x2, seen as a
 // 2x3; the probe had been done here, so the 2x3 was taken as one brick and two reds came up as
 // one. A blob seen as another size than when it was probed is probed again.
