@@ -81,8 +81,16 @@ struct TargetChoice {
 
 // How to take brick `b`: across its width or (a short brick) its length, at the usual or a
 // tight opening, at one half first when two bricks of `stock` (empty: the family) could make it
-// end to end: the first with nothing under the pads in the frame's depth.
-Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::string>& stock = {});
+// end to end: the first with nothing under the pads in the frame's depth and, given the other
+// detections `others`, none wider than `b` where the closing fingers pass beyond its ends.
+Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::string>& stock = {},
+                   const std::vector<Brick>* others = nullptr);
+
+// Whether fingers closing on a side `side` wide, centred at `at` (x, y in B) with the pads
+// along `yaw` and opened `opening` apart, meet a brick of `others` (not `b`) before `b`: some
+// of it lies between the pads, outside b's side (a wider brick touching b's end).
+bool FingersMeetAnother(const Brick& b, const Eigen::Vector2d& at, double yaw, double side,
+                        double opening, const std::vector<Brick>& others);
 
 // Whether two bricks of one size in `stock` (empty: the family) end to end look like `size`.
 bool TwoEndToEnd(const std::string& size, const std::vector<std::string>& stock);

@@ -107,7 +107,32 @@ std::optional<bool> MayBeAPair(const Brick& b, const std::vector<std::string>& s
   return std::nullopt;
 }
 
-Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::string>& stock) {
+bool FingersMeetAnother(const Brick& b, const Eigen::Vector2d& at, double yaw, double side,
+                        double opening, const std::vector<Brick>& others) {
+  constexpr double kStep = 0.001, kEdge = 0.0005;  // m; points this far inside a footprint
+  const FingerFootprint pads;
+  const double half_length = 0.5 * pads.pad_length + pads.margin;
+  const Eigen::Vector2d along(std::cos(yaw), std::sin(yaw)), across(-along.y(), along.x());
+  for (const Brick& o : others) {
+    if (&o == &b || !o.has_pose) continue;
+    const Eigen::Vector2d c = o.centre_B.head<2>();
+    if ((c - at).norm() > 0.5 * (o.length + opening) + half_length) continue;
+    const Eigen::Vector2d o_along(std::cos(o.yaw), std::sin(o.yaw));
+    auto inside = [&](const Eigen::Vector2d& p) {
+      const Eigen::Vector2d d = p - c;
+      return std::abs(d.dot(o_along)) <= 0.5 * o.length - kEdge &&
+             std::abs(d.x() * o_along.y() - d.y() * o_along.x()) <= 0.5 * o.width - kEdge;
+    };
+    for (double a = -half_length; a <= half_length + 1e-9; a += kStep)
+      for (double s = 0.5 * side + kEdge; s <= 0.5 * opening + 1e-9; s += kStep)
+        for (const double sign : {-1.0, 1.0})
+          if (inside(at + a * along + sign * s * across)) return true;
+  }
+  return false;
+}
+
+Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::string>& stock,
+                   const std::vector<Brick>* others) {
   double width = b.width, length = b.length;
   try {
     if (!b.size.empty()) {
@@ -139,6 +164,10 @@ Target ChooseGrasp(const Brick& b, const Frame& frame, const std::vector<std::st
         Target t{b, side, yaw, std::min(0.08, side + room), true, at, {}, std::nullopt};
         const auto highest = HighestUnderPads(frame, at, yaw, t.opening);
         t.clear = !highest || *highest < std::max(0.001, pad_bottom);
+        // A wider brick against b's end stops the fingers before they reach b (regression
+        // 19124: a 1x4 end to end with a 2x4, taken at the 2x4's half, missed three times).
+        if (t.clear && others != nullptr)
+          t.clear = !FingersMeetAnother(b, at, yaw, side, t.opening, *others);
         if (t.clear) return t;
         if (!have_first) first = t, have_first = true;
       }
@@ -168,12 +197,12 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
     // under the pads: they reach 8 mm down its 11 mm, not the brick below.
     const bool on_a_brick = std::abs(b.centre_B.z() - (2 * kBrickHeight + kStudHeight)) <= 0.003;
     if (!frame.depth.empty() && !RestsOnTable(b) &&
-        !(on_a_brick && ChooseGrasp(b, frame, cell.stock).clear))
+        !(on_a_brick && ChooseGrasp(b, frame, cell.stock, &seen.bricks).clear))
       continue;
     bool blocked = false;
     for (const Eigen::Vector2d& g : inputs.given_up) blocked = blocked || (g - xy).norm() < 0.01;
     if (blocked) continue;
-    candidates.push_back(ChooseGrasp(b, frame, cell.stock));
+    candidates.push_back(ChooseGrasp(b, frame, cell.stock, &seen.bricks));
     bool probed = false;
     for (const Eigen::Vector2d& p : inputs.probed) probed = probed || (p - xy).norm() < 0.045;
     if (!probed) candidates.back().probe = MayBeAPair(b, cell.stock);

@@ -292,6 +292,16 @@ TEST(Kitting, APairPushedIntoAnotherLayoutGetsAPushTheOtherWay) {
   ExpectRightKit(r, order);
 }
 
+// Regression seed 19124: the only red bricks, a 1x4 and a 2x4 end to end, were both given up
+// after three misses each: the 1x4 was taken at its half by the 2x4, whose end the fingers met
+// first. It is taken at its free half.
+TEST(Kitting, ANarrowBrickAgainstAWiderOneIsTakenAtItsFreeEnd) {
+  const Order order = {{"red", 1}, {"blue", 1}};
+  const KitRun r = Trial("regression", 19124, order);
+  ExpectRightKit(r, order);
+  EXPECT_TRUE(r.report.errors.empty());
+}
+
 // Regression seed 14033: the push that probed a red "2x2" left it against a 1x2, seen as a
 // 2x3; the probe had been done here, so the 2x3 was taken as one brick and two reds came up as
 // one. A blob seen as another size than when it was probed is probed again.

@@ -68,5 +68,29 @@ TEST(ChooseTarget, ABrickThatMayBeTwoWaitsUntilNoOtherOfItsColourIsLeft) {
   EXPECT_FALSE(c.target()->probe.has_value());
 }
 
+// Regression 19124: a 1x4 end to end with a 2x4. A 1x4 may be two 1x2, so one half is taken,
+// the pads overhanging its end by a few millimetres; at the 2x4's end the fingers close on the
+// wider 2x4 and miss. The half at the free end is taken instead.
+TEST(ChooseGrasp, NotTheHalfWhereAWiderBrickTouchesTheEnd) {
+  const Brick b1x4 = Flat("red", "1x4", 0.45, 0.0, 100);
+  const BrickSize& s1x4 = BrickSizeByName("1x4");
+  const BrickSize& s2x4 = BrickSizeByName("2x4");
+  const double touching = 0.45 + 0.5 * (s1x4.length + s2x4.length);
+  const std::vector<Brick> seen = {b1x4, Flat("red", "2x4", touching, 0.0, 130)};
+  const Frame frame;  // no depth: only the other detection can stand in the way
+  const std::vector<std::string> stock = {"1x2", "1x4", "2x4"};
+  const Target alone = ChooseGrasp(seen[0], frame, stock);
+  ASSERT_TRUE(alone.clear);
+  EXPECT_GT(alone.at.x(), 0.45);  // without the others: the +x half first, by the 2x4
+  const Target t = ChooseGrasp(seen[0], frame, stock, &seen);
+  EXPECT_TRUE(t.clear);
+  EXPECT_LT(t.at.x(), 0.45);  // the half away from the 2x4
+  EXPECT_TRUE(FingersMeetAnother(seen[0], alone.at, 0.0, s1x4.width, alone.opening, seen));
+  EXPECT_FALSE(FingersMeetAnother(seen[0], t.at, 0.0, s1x4.width, t.opening, seen));
+  // A neighbour no wider than the brick (another 1x4 end to end) is not met before it.
+  const std::vector<Brick> pair = {b1x4, Flat("red", "1x4", 0.45 + s1x4.length, 0.0, 130)};
+  EXPECT_FALSE(FingersMeetAnother(pair[0], alone.at, 0.0, s1x4.width, alone.opening, pair));
+}
+
 }  // namespace
 }  // namespace brickkit
