@@ -482,8 +482,8 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
           if (ClearsBinWalls(chain_, cell_, back, kPadReach) && !Move(back, nullptr, report).ok())
             throw BackendError("the arm stopped on its way back from a push");
         }
-        // Where it was and, if it moved whole (stuck bricks), about where it is now: a blob
-        // pushed twice is not pushed again wherever it went.
+        // Where it was and, if it moved whole (stuck bricks), about where it is now, and which
+        // way: a blob pushed twice is not pushed again that way wherever it went.
         push_count_.push_back(TimesPushed(c) + 1);
         pushed_.push_back(c);
         pushed_to_.push_back(to);
