@@ -808,6 +808,10 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   int attempts_here = 0;
   Eigen::Vector2d last_target(1e9, 1e9);
   int placed = 0;
+  // Bin slots taken: one per brick let go, and one per brick dropped on its way there (it may
+  // lie in the slot it was carried to: regression 22068 let the next brick go on top of a
+  // fallen 2x2, which then showed as two pieces and was counted twice).
+  int slots_used = 0;
   bool home_needed = false;
   bool counted_at_home = false;  // the bin's last count was taken with the arm at home
 
@@ -987,6 +991,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     if (dropped) {
       pick.outcome = "dropped";
       ++dropped_near_bin[b.colour];
+      ++slots_used;
       verify_bin(false);  // the arm is over the table now: count before choosing again
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
@@ -996,6 +1001,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     // Accounted for as soon as it is let go: a lost link on the way up must not lose it.
     released_.push_back(LetGo(target, motion.bin_B.head<2>()));
     ++placed;
+    ++slots_used;
     ++pending[b.colour];
     ++released[b.colour];
     pick.outcome = "placed";
@@ -1204,7 +1210,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
 
       // Plan: TCP 1 mm above the top face, fingers across the brick.
       phase_start = Clock::now();
-      motion.bin_B = Eigen::Vector3d(BinSlot(cell_, placed).x(), BinSlot(cell_, placed).y(), 0);
+      const Eigen::Vector2d slot = BinSlot(cell_, slots_used);
+      motion.bin_B = Eigen::Vector3d(slot.x(), slot.y(), 0);
       const Eigen::Vector3d grasp(target->at.x(), target->at.y(), b.centre_B.z() + 0.001);
       pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
       // From low over the bin (after a release) the approach must rise clear of the walls.
@@ -1217,7 +1224,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       }
       const JointVector q_plan = backend_.arm->state().q;
       if (options.observer != nullptr)
-        options.observer->OnPlan(q_plan, {grasp, target->yaw}, placed, motion, plan);
+        options.observer->OnPlan(q_plan, {grasp, target->yaw}, slots_used, motion, plan);
       pick.phases_s["plan"] = Since(phase_start);
       if (!plan.ok()) {
         report.errors.push_back("cannot plan a pick of the " + b.colour + " brick at (" +

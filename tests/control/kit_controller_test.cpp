@@ -235,7 +235,8 @@ TEST(Kitting, ABrickThatSlidFromItsSlotIsNotTakenForItsNeighbour) {
 }
 
 // A kit as `brickkit run` makes it (the campaign's trial, the cell's own configuration).
-KitRun Trial(const std::string& scene, uint64_t seed, const Order& order) {
+KitRun Trial(const std::string& scene, uint64_t seed, const Order& order,
+             const std::string& faults = "") {
   static const Chain chain = Chain::FromUrdfFile(SourcePath("models/panda/panda.urdf"));
   TrialSpec spec;
   spec.scene = LoadSceneSpec(SourcePath("scenes/" + scene + ".yaml"));
@@ -245,6 +246,7 @@ KitRun Trial(const std::string& scene, uint64_t seed, const Order& order) {
   spec.chain = &chain;
   spec.order = order;
   spec.seed = seed;
+  if (!faults.empty()) spec.faults = ParseFaultList(faults);
   KitRun r;
   r.report = RunSimTrial(spec).report;
   r.bin_truth = r.report.bin_truth.value_or(Order{});
@@ -300,6 +302,18 @@ TEST(Kitting, ANarrowBrickAgainstAWiderOneIsTakenAtItsFreeEnd) {
   const KitRun r = Trial("regression", 19124, order);
   ExpectRightKit(r, order);
   EXPECT_TRUE(r.report.errors.empty());
+}
+
+// Fault campaign seed 22068 (every fault kind; this seed draws a lost link): a blue 2x2 fell
+// from the fingers into the bin at its slot, and the red 2x6 was then let go on top of it. The
+// 2x2 showed as two pieces either side of the 2x6 and was counted twice: a right kit reported
+// as "the bin holds 2 blue". A dropped brick takes its slot.
+TEST(Kitting, ABrickDroppedOnItsWayToTheBinTakesItsSlot) {
+  const Order order = {{"red", 1}, {"blue", 1}};
+  const KitRun r = Trial("regression", 22068, order,
+                         "slip,drop,blackout,freeze,noise,add,remove,disconnect,timeout,latency");
+  ExpectRightKit(r, order);
+  EXPECT_TRUE(Warned(r.report, "fell from the fingers is in the bin"));
 }
 
 // Regression seed 14033: the push that probed a red "2x2" left it against a 1x2, seen as a
