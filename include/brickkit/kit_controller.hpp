@@ -67,6 +67,8 @@ class KitController {
   std::optional<bool> PairProbe(const Brick& b, double* push_yaw) const;
   // How often the blob at `xy` has been pushed, following it where it went.
   int TimesPushed(const Eigen::Vector2d& xy) const;
+  // Whether push i was of the blob now at `xy` (pushed there, or moved whole to there).
+  bool PushedHere(size_t i, const Eigen::Vector2d& xy) const;
   // Whether a blob at xy that needs a push along (or across) was pushed near here only the
   // other way: a pair pushed side by side can end up end to end.
   bool PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const;

@@ -374,15 +374,18 @@ int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
   // of that push (a blob shoved along the table is not pushed again and again).
   int times = 0;
   for (size_t i = 0; i < pushed_.size(); ++i)
-    if ((pushed_[i] - xy).norm() < kSameBlob || (pushed_to_[i] - xy).norm() < kSameBlob)
-      times = std::max(times, push_count_[i]);
+    if (PushedHere(i, xy)) times = std::max(times, push_count_[i]);
   return times;
+}
+
+bool KitController::PushedHere(size_t i, const Eigen::Vector2d& xy) const {
+  return (pushed_[i] - xy).norm() < kSameBlob || (pushed_to_[i] - xy).norm() < kSameBlob;
 }
 
 bool KitController::PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const {
   bool any = false;
   for (size_t i = 0; i < pushed_.size(); ++i)
-    if ((pushed_[i] - xy).norm() < kSameBlob || (pushed_to_[i] - xy).norm() < kSameBlob) {
+    if (PushedHere(i, xy)) {
       if (pushed_along_[i] == along) return false;
       any = true;
     }
