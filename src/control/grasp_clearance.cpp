@@ -21,7 +21,8 @@ std::optional<double> SurfaceZ(const Frame& frame, const Eigen::Vector2d& xy) {
   return c.PointAtDepth_B(u, v, d).z();
 }
 
-constexpr double kStep = 0.0015;  // m, about a pixel here
+constexpr double kStep = 0.0015;    // m, about a pixel here
+constexpr double kOwnEdge = 0.004;  // m
 
 }  // namespace
 
@@ -52,6 +53,26 @@ std::optional<double> HighestWithin(const Frame& frame, const Eigen::Vector2d& c
         if (const auto z = SurfaceZ(frame, centre + Eigen::Vector2d(x, y)))
           highest = std::max(highest.value_or(*z), *z);
   return highest;
+}
+
+std::optional<double> ShovedAhead(const Frame& frame, const Eigen::Vector2d& front,
+                                  const Eigen::Vector2d& dir, double half_width, double gap,
+                                  double above, double limit) {
+  if (frame.depth.empty()) return std::nullopt;
+  const Eigen::Vector2d across(-dir.y(), dir.x());
+  double far = 0;
+  for (double s = 0; s <= limit && s - far <= gap; s += kStep) {
+    for (double t = -half_width; t <= half_width + 1e-9; t += kStep) {
+      const auto z = SurfaceZ(frame, front + s * dir + t * across);
+      if (z && *z > above) {
+        far = s;
+        break;
+      }
+    }
+  }
+  // Within a few millimetres of `front` it is the pushed brick's own edge (its measured size
+  // errs by about a millimetre): a brick ahead is at least 7.8 mm long.
+  return far < kOwnEdge ? 0.0 : far;
 }
 
 }  // namespace brickkit

@@ -34,4 +34,13 @@ std::optional<double> HighestUnderPads(const Frame& frame, const Eigen::Vector2d
 std::optional<double> HighestWithin(const Frame& frame, const Eigen::Vector2d& centre,
                                     double radius);
 
+// How far past `front` (x, y in B), along the unit vector `dir`, the depth image shows
+// something higher than `above` standing in a corridor `half_width` to either side of the
+// line, without a gap longer than `gap` (m): the far edge of what a push from `front` along
+// `dir` would shove ahead of it (a brick touching the pushed one, and any touching that).
+// 0 when nothing stands there; nullopt without depth. Looks at most `limit` ahead.
+std::optional<double> ShovedAhead(const Frame& frame, const Eigen::Vector2d& front,
+                                  const Eigen::Vector2d& dir, double half_width, double gap,
+                                  double above, double limit = 0.15);
+
 }  // namespace brickkit

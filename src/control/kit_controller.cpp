@@ -420,6 +420,10 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
     // The fingers meet the blob's edge and carry it `stroke` on: past its middle, or, near the
     // fence, 12 mm (enough to set one of a pair visibly apart from the other).
     constexpr double kShortStroke = 0.012;  // m
+    // What stands ahead of the blob: higher than 5 mm over the table (a brick's top is at
+    // 11.4 mm), no more than 4 mm from the next (touching), in the corridor the blob sweeps
+    // less 2 mm each side (not a brick beside it).
+    constexpr double kStanding = 0.005, kTouching = 0.004, kCorridorMargin = 0.002;  // m
     // First the way that leaves the brick farther inside the fence and the reach: a push
     // towards their edge can shove it, or a neighbour ahead of it, out (regression 12164: a
     // 1x2 ahead of a pushed 2x6 ended 0.28 m from the base).
@@ -450,6 +454,16 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
         if (!inside(start) || !inside(end) || !inside(beyond) || !InReach(cell_, beyond) ||
             !InReach(cell_, to) || !InReach(cell_, part_to + sense * dir * 0.02))
           continue;
+        // Bricks touching the blob ahead of it are shoved as far, and must stay candidates too
+        // (regression 21025: a red 2x3 end to end with a pushed 2x4 ended 1 mm past the fence).
+        const double across = side_by_side ? b.width : b.length;
+        const Eigen::Vector2d front = c + sense * dir * (0.5 * extent);
+        if (const auto ahead = ShovedAhead(last_frame_, front, sense * dir,
+                                           0.5 * across - kCorridorMargin, kTouching, kStanding);
+            ahead && *ahead > 0) {
+          const Eigen::Vector2d far = front + sense * dir * (*ahead + stroke);
+          if (!inside(far) || !InReach(cell_, far)) continue;
+        }
         const auto at_start = HighestUnderPads(last_frame_, start, b.yaw, 0.0);
         if (at_start && *at_start > 0.002) continue;  // something where the fingers come down
         if (!RaiseOutOfBin(cobot, report))

@@ -304,6 +304,16 @@ TEST(Kitting, ANarrowBrickAgainstAWiderOneIsTakenAtItsFreeEnd) {
   EXPECT_TRUE(r.report.errors.empty());
 }
 
+// Regression seed 21025: the last red, a 2x3 end to end with a 2x4, was shoved ahead of the
+// pushed 2x4 to 1 mm past the fence, and was no candidate any more. A push whose stroke would
+// shove what touches the blob out of the fence takes another stroke.
+TEST(Kitting, APushDoesNotShoveATouchingBrickOutOfTheFence) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Trial("regression", 21025, order);
+  EXPECT_GE(r.report.pushes, 1);
+  ExpectRightKit(r, order);
+}
+
 // Fault campaign seed 22068 (every fault kind; this seed draws a lost link): a blue 2x2 fell
 // from the fingers into the bin at its slot, and the red 2x6 was then let go on top of it. The
 // 2x2 showed as two pieces either side of the 2x6 and was counted twice: a right kit reported
