@@ -12,6 +12,10 @@ namespace brickkit::perception {
 
 namespace {
 
+// A flat brick's top in depth is its height plus the studs' 1.8 mm; lower than its height by
+// more than this, it is no flat brick.
+constexpr double kFlatTopSlack = 0.001;  // m
+
 double MaxHeight(const std::vector<FamilyMember>& family) {
   double h = 0.0096;
   for (const FamilyMember& s : family) h = std::max(h, s.height);
@@ -754,15 +758,24 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     int m = MatchFamily(cfg.family, length, width, cfg.size_tolerance, &err);
     // On its side (a brick a person let fall): the face seen is the brick's length by its
     // height, and depth puts the top at the brick's width.
+    // So too when the top is lower than the flat match's own height (a 1x2 on its side, top
+    // at 7.8 mm and 16.1 x 11.1 mm seen, matched a 2x2 flat within the tolerance and was
+    // never picked: regression seed 21174).
     bool on_side = false;
-    if (m < 0 && depth_top)
+    const bool flat_too_low = m >= 0 && depth_top && h < cfg.family[m].height - kFlatTopSlack;
+    if ((m < 0 || flat_too_low) && depth_top) {
+      int side_m = -1;
+      double side_err = 0;
       for (size_t i = 0; i < cfg.family.size(); ++i) {
         const FamilyMember& f = cfg.family[i];
         const double e =
             std::max(std::abs(length - f.length) / f.length, std::abs(width - f.height) / f.height);
-        if (e <= cfg.size_tolerance && std::abs(h - f.width) <= 0.003 && (m < 0 || e < err))
-          m = static_cast<int>(i), err = e, on_side = true;
+        if (e <= cfg.size_tolerance && std::abs(h - f.width) <= 0.003 &&
+            (side_m < 0 || e < side_err))
+          side_m = static_cast<int>(i), side_err = e;
       }
+      if (side_m >= 0) m = side_m, err = side_err, on_side = true;
+    }
     // Something taller along a side past which a longer brick of the family could go on: the
     // part may be the visible end of that brick, whose centre is elsewhere (lighting seeds
     // 16000, 16021, 17035: a third of a 2x6 beside a hand, read as a 2x2 or a 2x3 13-16 mm

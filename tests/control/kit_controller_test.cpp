@@ -314,6 +314,15 @@ TEST(Kitting, APushDoesNotShoveATouchingBrickOutOfTheFence) {
   ExpectRightKit(r, order);
 }
 
+// Regression seed 21174: a red 1x2 put back fell on its side, its top at 7.8 mm. Seen 16.1 x
+// 11.1 mm, it matched a flat 2x2 within the size tolerance, scored too low and was never
+// picked. A top lower than the flat match's own height is read as a brick on its side.
+TEST(Kitting, ABrickPutBackOnItsSideIsReadOnItsSideAndKitted) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Trial("regression", 21174, order);
+  ExpectRightKit(r, order);
+}
+
 // Fault campaign seed 22068 (every fault kind; this seed draws a lost link): a blue 2x2 fell
 // from the fingers into the bin at its slot, and the red 2x6 was then let go on top of it. The
 // 2x2 showed as two pieces either side of the 2x6 and was counted twice: a right kit reported
