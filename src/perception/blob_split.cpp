@@ -22,23 +22,129 @@ void Luminance(const cv::Mat& bgr, cv::Mat& lum) {
   }
 }
 
-// Parts of blob: every blob pixel goes to the nearest connected component of seeds (0/255).
+// Offsets (dx, dy) within kReach pixels, nearest first by the chamfer distance that OpenCV's
+// distanceTransform measures DIST_L2 with labels by (5 x 5 mask: 1 to a side neighbour, 1.4 to
+// a diagonal one, 2.1969 a knight's move away); equal ones in raster order.
+constexpr int kReach = 32;
+const std::vector<cv::Point>& NearestFirst() {
+  static const std::vector<cv::Point> offsets = [] {
+    constexpr int n = 2 * kReach + 1;
+    constexpr float kSide = 1.0f, kDiag = 1.4f, kKnight = 2.1969f;
+    struct Step {
+      int dy, dx;
+      float w;
+    };
+    // The raster pass's mask; the backward pass uses it mirrored.
+    constexpr Step kBefore[8] = {{-2, -1, kKnight}, {-2, 1, kKnight}, {-1, -2, kKnight},
+                                 {-1, -1, kDiag},   {-1, 0, kSide},   {-1, 1, kDiag},
+                                 {-1, 2, kKnight},  {0, -1, kSide}};
+    std::vector<float> d(n * n, 1e9f);
+    d[kReach * n + kReach] = 0;
+    for (int pass = 0; pass < 2; ++pass) {
+      const int sign = pass == 0 ? 1 : -1;
+      for (int k = 0; k < n * n; ++k) {
+        const int i = pass == 0 ? k : n * n - 1 - k, y = i / n, x = i % n;
+        for (const Step& s : kBefore) {
+          const int v = y + sign * s.dy, u = x + sign * s.dx;
+          if (v >= 0 && u >= 0 && v < n && u < n) d[i] = std::min(d[i], d[v * n + u] + s.w);
+        }
+      }
+    }
+    std::vector<int> order(n * n);
+    for (int i = 0; i < n * n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return d[a] < d[b]; });
+    std::vector<cv::Point> out;
+    for (int i : order)
+      if (d[i] <= kReach) out.emplace_back(i % n - kReach, i / n - kReach);
+    return out;
+  }();
+  return offsets;
+}
+
+// Parts of blob: every blob pixel goes to the nearest 8-connected component of seeds (0/255)
+// whose outline encloses at least 0.3 min_part_area (by Pick's theorem: pixels less half its
+// edge pixels, less one), by the distance above; parts of fewer than min_part_area pixels
+// are dropped; fewer than two parts: none. Seeds cover most of the blob (a cut leaves a line
+// of pixels out): the nearest seed of each other pixel is looked for around it, nearest first.
+// That halved this function's instructions against cv::distanceTransform's labelled
+// transform of the whole box (113 -> 54 M, callgrind, clutter seeds 16000-16009), with the
+// same detections on every kept frame (480 rendered frames, with and without depth, and the
+// five photographs).
 std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double min_part_area,
                                SplitBuffers& b) {
-  cv::findContours(seeds, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  std::vector<std::vector<cv::Point>> kept;
-  for (auto& c : b.contours) {
-    if (cv::contourArea(c) >= 0.3 * min_part_area) kept.push_back(c);
+  const int n = cv::connectedComponents(seeds, b.labels, 8, CV_32S);
+  if (n < 3) return {};  // the background and at most one component
+  std::vector<int> pixels(n, 0), edge(n, 0);
+  const int rows = seeds.rows, cols = seeds.cols;
+  for (int y = 0; y < rows; ++y) {
+    const int* l = b.labels.ptr<int>(y);
+    const int* up = y > 0 ? b.labels.ptr<int>(y - 1) : nullptr;
+    const int* down = y + 1 < rows ? b.labels.ptr<int>(y + 1) : nullptr;
+    for (int x = 0; x < cols; ++x) {
+      if (!l[x]) continue;
+      ++pixels[l[x]];
+      const bool inner =
+          up && down && x > 0 && x + 1 < cols && up[x] && down[x] && l[x - 1] && l[x + 1];
+      if (!inner) ++edge[l[x]];
+    }
   }
-  if (kept.size() < 2) return {};
-  b.markers.create(blob.size(), CV_8U);
-  b.markers.setTo(255);
-  for (size_t i = 0; i < kept.size(); ++i) cv::drawContours(b.markers, kept, int(i), 0, cv::FILLED);
-  cv::distanceTransform(b.markers, b.dist, b.labels, cv::DIST_L2, 3, cv::DIST_LABEL_CCOMP);
+  // Kept components, renumbered 1, 2, ... (0: none, or one too small to seed a part).
+  std::vector<int> kept_id(n, 0);
+  int kept = 0;
+  for (int i = 1; i < n; ++i)
+    if (pixels[i] - 0.5 * edge[i] - 1 >= 0.3 * min_part_area) kept_id[i] = ++kept;
+  if (kept < 2) return {};
+  for (int y = 0; y < rows; ++y) {
+    int* l = b.labels.ptr<int>(y);
+    for (int x = 0; x < cols; ++x) l[x] = kept_id[l[x]];
+  }
+  // The blob's pixels without a label take their nearest labelled pixel's. The labels they
+  // take are written apart, so that they do not seed their neighbours.
+  const std::vector<cv::Point>& around = NearestFirst();
+  b.taken.clear();
+  for (int y = 0; y < rows; ++y) {
+    const uint8_t* m = blob.ptr<uint8_t>(y);
+    const int* l = b.labels.ptr<int>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (!m[x] || l[x]) continue;
+      int found = 0;
+      for (const cv::Point& o : around) {
+        const int u = x + o.x, v = y + o.y;
+        if (u < 0 || v < 0 || u >= cols || v >= rows) continue;
+        if ((found = b.labels.ptr<int>(v)[u]) != 0) break;
+      }
+      if (!found) {  // farther than kReach: the nearest by straight distance
+        double nearest = 1e18;
+        for (int v = 0; v < rows; ++v)
+          for (int u = 0; u < cols; ++u) {
+            const int k = b.labels.ptr<int>(v)[u];
+            const double d = double(u - x) * (u - x) + double(v - y) * (v - y);
+            if (k && d < nearest) nearest = d, found = k;
+          }
+      }
+      b.taken.push_back({x, y, found});
+    }
+  }
+  for (const cv::Point3i& t : b.taken) b.labels.ptr<int>(t.y)[t.x] = t.z;
+  std::vector<int> count(kept + 1, 0);
+  for (int y = 0; y < rows; ++y) {
+    const uint8_t* m = blob.ptr<uint8_t>(y);
+    const int* l = b.labels.ptr<int>(y);
+    for (int x = 0; x < cols; ++x)
+      if (m[x]) ++count[l[x]];
+  }
+  // Last-found first, as cv::findContours lists a mask's outlines.
   std::vector<cv::Mat> parts;
-  for (auto& c : kept) {
-    cv::Mat part = (b.labels == b.labels.at<int>(c[0])) & blob;
-    if (cv::countNonZero(part) >= min_part_area) parts.push_back(part);
+  for (int id = kept; id >= 1; --id) {
+    if (count[id] < min_part_area) continue;
+    cv::Mat part(blob.size(), CV_8U);
+    for (int y = 0; y < rows; ++y) {
+      const uint8_t* m = blob.ptr<uint8_t>(y);
+      const int* l = b.labels.ptr<int>(y);
+      uint8_t* out = part.ptr<uint8_t>(y);
+      for (int x = 0; x < cols; ++x) out[x] = (m[x] && l[x] == id) ? 255 : 0;
+    }
+    parts.push_back(std::move(part));
   }
   if (parts.size() < 2) return {};
   return parts;

@@ -10,8 +10,9 @@
 namespace brickkit::perception {
 
 struct SplitBuffers {
-  cv::Mat lum, blackhat, core, dist, markers, seeds, labels, part;
+  cv::Mat lum, blackhat, core, dist, seeds, labels, part;
   std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Point3i> taken;  // (x, y, label) given to unlabelled pixels
 };
 
 // blob: CV_8U 0/255 filled mask of one connected blob; bgr: the image patch under it (same
