@@ -38,15 +38,17 @@ bool SameFit(const std::vector<Placed>& a, const std::vector<Placed>& b) {
 
 struct State {
   std::vector<Placed> rects;
-  cv::Mat value;    // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
-  double cost = 0;  // pixels missed + wrongly covered + covered twice
+  cv::Mat value;         // CV_8U: 1 on blob pixels not yet covered, 0 elsewhere
+  double cost = 0;       // pixels missed + wrongly covered + covered twice
+  double uncovered = 0;  // blob pixels not yet covered (missed so far)
 };
 
 // A state with one more rectangle, before the beam keeps it or not.
 struct Candidate {
   Placed placed;
   double cost = 0;
-  int parent = 0;  // index of the state it adds to
+  int parent = 0;   // index of the state it adds to
+  int covered = 0;  // blob pixels it covers that were not covered yet
 };
 
 // The placement of a w x h rectangle in the window that gains most (uncovered blob
@@ -138,6 +140,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         std::vector<State> states(1);
         states[0].value = value;
         states[0].cost = canvas_area;
+        states[0].uncovered = canvas_area;
         for (int n = 1; n <= kMaxBricks; ++n) {
           // Every state's best placement of every size; the kBeam cheapest become states.
           // Once kBeam candidates are in hand, a placement is looked for only if it can cost less
@@ -147,6 +150,18 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
           kept_costs.clear();
           for (size_t si = 0; si < states.size(); ++si) {
             const State& st = states[si];
+            // A fit of the last placement matters only if it could be the best or another
+            // as good as the best (within kAmbiguous). One more brick lowers the cost by at
+            // most the pixels left uncovered, so a state whose wrongly and doubly covered
+            // pixels already cost more than that bound has no such fit: its placements are
+            // not searched. The result is the same: were one of its fits among the beam's
+            // kBeam cheapest, whatever takes that place costs more still; were none, the
+            // beam keeps the same fits. (Callgrind, clutter seeds 16000-16009: the cluster
+            // fit's instructions -9%; detections equal on every kept frame.)
+            if (n == kMaxBricks && best_cost < 1e17) {
+              const double floor = (st.cost - st.uncovered) / canvas_area + kPerBrick * kMaxBricks;
+              if (floor >= best_cost + kAmbiguous) continue;
+            }
             if (n > 1) cv::integral(st.value, sum, CV_32S);
             const cv::Mat& st_sum = n > 1 ? sum : first_sum;
             for (size_t mi = 0; mi < sizes.size(); ++mi) {
@@ -167,7 +182,8 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
               const Placed placed{r, int(mi),
                                   cv::Point2f(float(bk[0] * cu + bk[1] * cv_ + bk[2]),
                                               float(bk[3] * cu + bk[4] * cv_ + bk[5]))};
-              candidates.push_back({placed, st.cost - gain, int(si)});
+              candidates.push_back(
+                  {placed, st.cost - gain, int(si), (gain + sz.width * sz.height) / 2});
               kept_costs.insert(
                   std::upper_bound(kept_costs.begin(), kept_costs.end(), st.cost - gain),
                   st.cost - gain);
@@ -185,6 +201,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             next[i].rects.push_back(c.placed);
             next[i].cost = c.cost;
             if (n == kMaxBricks) continue;  // the last placement's states are not searched from
+            next[i].uncovered = parent.uncovered - c.covered;
             next[i].value = parent.value.clone();
             // Row by row: Mat::setTo on a small rectangle cost ten times the writes.
             const cv::Rect cover = c.placed.r - window.tl();
