@@ -24,6 +24,16 @@ void ExpectPartition(const cv::Mat& blob, const std::vector<cv::Mat>& parts) {
   EXPECT_EQ(cv::countNonZero((count != 0) & ~in_blob), 0) << "part pixels off the blob";
 }
 
+// The parts SplitBlob cuts a blob of one flat colour (no seams to see) into, each checked to
+// partition it.
+std::vector<cv::Mat> SplitFlat(const cv::Mat& blob) {
+  const cv::Mat bgr(blob.size(), CV_8UC3, cv::Scalar(40, 40, 200));
+  SplitBuffers buffers;
+  std::vector<cv::Mat> parts = SplitBlob(blob, bgr, 300, buffers);
+  ExpectPartition(blob, parts);
+  return parts;
+}
+
 // A 60 x 30 px bar with a 30 x 30 px square on one end of a long side: an L, which a cut
 // from its inner corner parts into two rectangles (either way: the square and the bar, or
 // a 30 x 60 bar and a square).
@@ -31,11 +41,8 @@ TEST(SplitBlob, AnLIsCutAtItsInnerCornerIntoTwoRectangles) {
   cv::Mat blob = cv::Mat::zeros(100, 100, CV_8U);
   blob(cv::Rect(10, 40, 60, 30)).setTo(255);
   blob(cv::Rect(10, 10, 30, 30)).setTo(255);
-  const cv::Mat bgr(blob.size(), CV_8UC3, cv::Scalar(40, 40, 200));  // flat colour: no seams
-  SplitBuffers buffers;
-  const std::vector<cv::Mat> parts = SplitBlob(blob, bgr, 300, buffers);
+  const std::vector<cv::Mat> parts = SplitFlat(blob);
   ASSERT_EQ(parts.size(), 2u);
-  ExpectPartition(blob, parts);
   for (const cv::Mat& p : parts) {
     const cv::Rect r = cv::boundingRect(p);
     EXPECT_GE(cv::countNonZero(p), 0.95 * r.area()) << "part " << r << " is no rectangle";
@@ -51,11 +58,8 @@ TEST(SplitBlob, TwoBricksJoinedByABridgeArePartitionedAtIt) {
   blob(cv::Rect(10, 10, 40, 30)).setTo(255);
   blob(cv::Rect(54, 25, 40, 30)).setTo(255);
   blob(cv::Rect(50, 27, 4, 10)).setTo(255);  // the bridge
-  const cv::Mat bgr(blob.size(), CV_8UC3, cv::Scalar(40, 40, 200));
-  SplitBuffers buffers;
-  const std::vector<cv::Mat> parts = SplitBlob(blob, bgr, 300, buffers);
+  const std::vector<cv::Mat> parts = SplitFlat(blob);
   ASSERT_EQ(parts.size(), 2u);
-  ExpectPartition(blob, parts);
   for (const cv::Mat& p : parts) {
     const cv::Rect r = cv::boundingRect(p);
     // The left brick or the right one, with at most the bridge's half on its side.
