@@ -128,7 +128,11 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     cv::integral(value, first_sum, CV_32S);  // every search's first placement is made on it
     cv::Mat back;
     cv::invertAffineTransform(turn, back);
-    for (int pad = 0; pad <= 2; ++pad) {
+    // Side faces widen a brick's image by up to a pixel here. A pad of 2 won 2 of 391 fits
+    // (clutter seeds 16000-18039) and its searches were a third of the fit's instructions;
+    // without it, recall, precision and pose errors were the same on dev seeds 100-139 and on
+    // 16000-20039, and clutter 21000-21039 matched 3 bricks more: it is not searched.
+    for (int pad = 0; pad <= 1; ++pad) {
       for (int along = 0; along < 2; ++along) {
         // Brick sides in pixels: the top face plus the side faces seen (pad).
         std::vector<cv::Size> sizes;
