@@ -762,8 +762,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     // at 7.8 mm and 16.1 x 11.1 mm seen, matched a 2x2 flat within the tolerance and was
     // never picked: regression seed 21174).
     bool on_side = false;
-    const bool flat_too_low = m >= 0 && depth_top && h < cfg.family[m].height - kFlatTopSlack;
-    if ((m < 0 || flat_too_low) && depth_top) {
+    if (depth_top && (m < 0 || h < cfg.family[m].height - kFlatTopSlack)) {
       int side_m = -1;
       double side_err = 0;
       for (size_t i = 0; i < cfg.family.size(); ++i) {
