@@ -150,18 +150,22 @@ std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double
   return parts;
 }
 
-double Fill(const cv::Mat& part, SplitBuffers& b) {
-  cv::findContours(part, b.contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  if (b.contours.empty()) return 0;
-  size_t largest = 0;
-  for (size_t i = 1; i < b.contours.size(); ++i) {
-    if (b.contours[i].size() > b.contours[largest].size()) largest = i;
-  }
-  const cv::RotatedRect r = cv::minAreaRect(b.contours[largest]);
-  return cv::countNonZero(part) / std::max(1.0, (r.size.width + 1.0) * (r.size.height + 1.0));
-}
+double Fill(const cv::Mat& part, SplitBuffers& b) { return RectFill(part, b.contours); }
 
 }  // namespace
+
+double RectFill(const cv::Mat& part, std::vector<std::vector<cv::Point>>& contours,
+                cv::RotatedRect* rect) {
+  cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty()) return 0;
+  size_t largest = 0;
+  for (size_t i = 1; i < contours.size(); ++i) {
+    if (contours[i].size() > contours[largest].size()) largest = i;
+  }
+  const cv::RotatedRect r = cv::minAreaRect(contours[largest]);
+  if (rect) *rect = r;
+  return cv::countNonZero(part) / std::max(1.0, (r.size.width + 1.0) * (r.size.height + 1.0));
+}
 
 std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
                                    SplitBuffers& b) {

@@ -254,10 +254,86 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   r.rejected.insert(r.rejected.end(), kept_rejected.begin(), kept_rejected.end());
 }
 
+// Whether what AnalysePart (and a cluster refit) made of a part, from n_bricks, n_rejected on,
+// says it is not a rectangle: one connected shape, or rejected as not rectangular.
+bool NotRectangular(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
+  if (r.bricks.size() == n_bricks + 1 && r.rejected.size() == n_rejected)
+    return r.bricks.back().note.rfind("connected shape, not", 0) == 0;
+  if (r.bricks.size() == n_bricks && r.rejected.size() == n_rejected + 1)
+    return r.rejected.back().reason.rfind("not rectangular", 0) == 0;
+  return false;
+}
+
+// A glossy brick under a lamp shows a sheen: a band of its top face so nearly white that no
+// colour class takes it (chroma under 5 deg after the white balance, the table's about 2), so
+// the part's mask is ragged and fails the fill test (photo tomsep_train03: two red 2x2s read
+// as one connected shape, and a blue 2x2 as another). The sheen is told from the table by
+// the edges around it. A watershed of the patch is flooded from the part (eroded) and from
+// all that is not it: the patch beyond its rectangle, the blob's other parts, and pixels of
+// the other colour classes. It gives the unclassified pixels in the rectangle to the part up
+// to the strongest edge between. The region is returned when it fills its rectangle better
+// than the part did and what it added is a highlight: brighter than the part by
+// kSheenBrighter (the photos' sheens 1.31-1.85 times their bricks' luminance; what the
+// watershed adds in shadow, as beside a forearm's skin read as red in lighting seed 19002,
+// 0.99-1.00). Otherwise empty.
+constexpr double kSheenBrighter = 1.15;
+cv::Mat WithSheen(const perception::BlobContext& ctx, const std::string& colour,
+                  const cv::Mat& blob, const cv::Mat& part, const cv::Rect& box,
+                  std::vector<std::vector<cv::Point>>& contours) {
+  cv::RotatedRect rect;
+  const double own_fill = perception::RectFill(part, contours, &rect);
+  if (contours.empty()) return {};
+  rect.size.width += 4.0f, rect.size.height += 4.0f;  // 2 px beyond the outermost pixels
+  cv::Point2f corners[4];
+  rect.points(corners);
+  std::vector<cv::Point> outline;
+  for (const cv::Point2f& c : corners) outline.emplace_back(cvRound(c.x), cvRound(c.y));
+  cv::Mat in_rect = cv::Mat::zeros(part.size(), CV_8U), seed;
+  cv::fillConvexPoly(in_rect, outline, 255);
+  perception::Erode(part, seed, perception::RowKernel::Rect(3, 3));
+  int own = 0;
+  for (size_t k = 0; k < ctx.config->colours.size(); ++k)
+    if (ctx.config->colours[k].name == colour) own = int(k) + 1;
+  // Markers: 1 the part, 2 not the part, 0 for the watershed to decide: the part's edge, and
+  // unclassified pixels or ones of the part's colour in its rectangle but not in the blob.
+  const cv::Mat patch = ctx.bgr(box).clone();
+  cv::Mat markers(part.size(), CV_32S, cv::Scalar(2));
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* in = in_rect.ptr<uint8_t>(y);
+    const uint8_t* on = part.ptr<uint8_t>(y);
+    const uint8_t* in_blob = blob.ptr<uint8_t>(y);
+    const uint8_t* s = seed.ptr<uint8_t>(y);
+    const uint8_t* px = patch.ptr<uint8_t>(y);
+    int* out = markers.ptr<int>(y);
+    for (int x = 0; x < part.cols; ++x, px += 3) {
+      if (s[x]) {
+        out[x] = 1;
+      } else if (on[x]) {
+        out[x] = 0;
+      } else if (in[x] && !in_blob[x]) {
+        const int label = ctx.labels[ColourLut::Index(px[0], px[1], px[2])];
+        if (label == 0 || label == own) out[x] = 0;
+      }
+    }
+  }
+  cv::watershed(patch, markers);
+  cv::Mat region;
+  cv::compare(markers, 1, region, cv::CMP_EQ);
+  perception::Open(region, region, perception::RowKernel::Rect(3, 3));
+  if (cv::countNonZero(region) <= cv::countNonZero(part)) return {};
+  if (perception::RectFill(region, contours) <= own_fill) return {};
+  cv::Mat grey;
+  cv::cvtColor(patch, grey, cv::COLOR_BGR2GRAY);
+  const double part_lum = cv::mean(grey, part)[0];
+  const double added_lum = cv::mean(grey, region & ~part)[0];
+  if (added_lum < kSheenBrighter * part_lum) return {};
+  return region;
+}
+
 // 5. Split a blob of one colour into touching bricks, then fit, measure and check each part.
 void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, const cv::Mat& blob,
                  const cv::Rect& box, perception::SplitBuffers& split,
-                 std::vector<std::vector<cv::Point>>& contours) {
+                 std::vector<std::vector<cv::Point>>& contours, bool sheen = true) {
   DetectionResult& r = *ctx.result;
   // With a camera, a split none of whose parts is a brick is refused when the blob is
   // a brick or a clean rectangle (a row of bricks, measured whole in AnalysePart): the
@@ -298,6 +374,22 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
     if (ctx.camera && NotABrick(r, n_bricks, n_rejected)) {
       RefitAsCluster(ctx, colour, part, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
                      contours);
+    }
+    if (sheen && NotRectangular(r, n_bricks, n_rejected)) {
+      const cv::Mat region = WithSheen(ctx, colour, blob, part, box, contours);
+      if (region.empty()) continue;
+      const std::vector<Brick> kept_bricks(r.bricks.begin() + n_bricks, r.bricks.end());
+      const std::vector<Rejection> kept_rejected(r.rejected.begin() + n_rejected, r.rejected.end());
+      r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
+      AnalyseBlob(ctx, colour, region, box, split, contours, false);
+      // Kept only when every piece of the region is a graspable brick.
+      bool all_bricks = r.bricks.size() > n_bricks && r.rejected.size() == n_rejected;
+      for (size_t i = n_bricks; i < r.bricks.size(); ++i)
+        all_bricks = all_bricks && r.bricks[i].graspable;
+      if (all_bricks) continue;
+      r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
+      r.bricks.insert(r.bricks.end(), kept_bricks.begin(), kept_bricks.end());
+      r.rejected.insert(r.rejected.end(), kept_rejected.begin(), kept_rejected.end());
     }
   }
 }

@@ -58,11 +58,9 @@ TEST_P(RealPhotoTest, ExactRedAndBlueCounts) {
             << Count(result.bricks, "red") << " blue " << Count(result.bricks, "blue")
             << " | course baseline red " << Count(baseline, "red") << " blue "
             << Count(baseline, "blue") << "\n";
-  // Issue 3's target is the exact count on all five. Regression floor where it is not reached
-  // yet: photo 03's two red Duplo 2x2s, stacked with an offset next to the 2x6, still merge
-  // into one (2 of 3 red counted). Asserted exactly: a change either way shows.
-  const int red_shortfall = label.file == "tomsep_train03.png" ? 1 : 0;
-  EXPECT_EQ(Count(result.bricks, "red"), label.red - red_shortfall) << label.file;
+  // Issue 3's target: the exact count on all five. Photo 03's two red Duplo 2x2s and its blue
+  // one need their sheen back in the mask (WithSheen in perception.cpp).
+  EXPECT_EQ(Count(result.bricks, "red"), label.red) << label.file;
   EXPECT_EQ(Count(result.bricks, "blue"), label.blue) << label.file;
 }
 
