@@ -2,6 +2,7 @@
 // tested in. This file only dispatches to the subcommands in src/cli/.
 #include <cstring>
 #include <iostream>
+#include <opencv2/core.hpp>
 #include <string>
 
 #include "cli/commands.hpp"
@@ -35,6 +36,12 @@ int Usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // OpenCV's thread pool splits a call's rows across the cores, and perception's calls are on
+  // patches a few hundred pixels across: waking the pool cost more than it saved. Detect on
+  // the rendered clutter frames, 2 cores, median of 3: 1.71-1.82 ms on the calling thread
+  // against 2.06-2.09 ms with the pool (brickkit_bench, three alternating pairs). A campaign's
+  // workers are threads too; each now keeps its OpenCV work on its own core.
+  cv::setNumThreads(1);
   if (argc < 2) return Usage(std::cerr);
   const std::string name = argv[1];
   if (name == "--help" || name == "-h") return Usage(std::cout), 0;
