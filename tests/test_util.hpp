@@ -6,8 +6,11 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <system_error>
+#include <vector>
 
 namespace brickkit::testing {
 
@@ -36,12 +39,24 @@ inline CommandResult RunBrickkit(const std::string& args, const std::string& env
   return r;
 }
 
-// A fresh empty folder under the system's temporary folder.
+// A fresh empty folder under the system's temporary folder. The folders are removed when the
+// test binary exits (each run of the suites left about 40 MB of them behind), unless
+// BRICKKIT_KEEP_TEST_DIRS is set, to look at what a test wrote.
 inline std::filesystem::path TempDir(const std::string& name) {
+  struct Made {
+    std::vector<std::filesystem::path> dirs;
+    ~Made() {
+      if (std::getenv("BRICKKIT_KEEP_TEST_DIRS")) return;
+      std::error_code ignored;
+      for (const auto& d : dirs) std::filesystem::remove_all(d, ignored);
+    }
+  };
+  static Made made;
   const auto dir = std::filesystem::temp_directory_path() /
                    ("brickkit_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  made.dirs.push_back(dir);
   return dir;
 }
 
