@@ -4,6 +4,8 @@
 // rendered by the simulator (MuJoCo, OSMesa) from the scene families, as `run` sees them.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <opencv2/imgproc.hpp>
@@ -136,11 +138,15 @@ const RenderedFrames& Rendered(const std::string& scene) {
 // Arguments: depth (0: colour only, 1: with depth); light (0: the frame's colour table is
 // already built, as in a run, where the cell's light holds from frame to frame; 1: each frame
 // is another scene's, under another light, so the table is rebuilt every time).
+// Besides the mean time per frame (the benchmark's own), the counter frame_median_ms is the
+// median over the eight frames of each frame's mean time: issue 3's target is a median frame.
 void DetectRendered(benchmark::State& state, const std::string& scene) {
   const RenderedFrames& frames = Rendered(scene);
   const bool with_depth = state.range(0) != 0, light_changes = state.range(1) != 0;
   brickkit::Perception perception;
   size_t i = 0, bricks = 0;
+  std::vector<double> frame_seconds(frames.bgr.size(), 0.0);
+  std::vector<int> frame_runs(frames.bgr.size(), 0);
   for (auto _ : state) {
     const size_t k = i++ % frames.bgr.size();
     const cv::Mat depth = with_depth ? frames.depth[k] : cv::Mat();
@@ -149,9 +155,23 @@ void DetectRendered(benchmark::State& state, const std::string& scene) {
       perception.Detect(frames.bgr[k], &frames.cameras[k], depth);
       state.ResumeTiming();
     }
+    const auto start = std::chrono::steady_clock::now();
     const auto r = perception.Detect(frames.bgr[k], &frames.cameras[k], depth);
+    frame_seconds[k] +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++frame_runs[k];
     bricks += r.bricks.size();
     benchmark::DoNotOptimize(r.bricks.data());
+  }
+  std::vector<double> means;
+  for (size_t k = 0; k < frames.bgr.size(); ++k)
+    if (frame_runs[k] > 0) means.push_back(frame_seconds[k] / frame_runs[k]);
+  if (!means.empty()) {
+    std::sort(means.begin(), means.end());
+    const size_t n = means.size();
+    const double median = n % 2 ? means[n / 2] : 0.5 * (means[n / 2 - 1] + means[n / 2]);
+    state.counters["frame_median_ms"] = 1e3 * median;
+    state.counters["frame_max_ms"] = 1e3 * means.back();
   }
   state.SetLabel(std::string(with_depth ? "rgb+depth" : "rgb") +
                  (light_changes ? ", light changes" : ", steady light") + ", seeds 5000-5007");
