@@ -2,6 +2,7 @@
 // in the world, touching bricks split. Seeded noise, no global random state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -166,6 +167,59 @@ TEST(PerceptionSynthetic, TouchingBricksAreSplit) {
     const cv::Point2f across(-along.y, along.x);
     cv::line(img, seam - 29.0f * across, seam + 29.0f * across, Bgr("red", 0.35), 2, cv::LINE_AA);
     EXPECT_EQ(Count(perception.Detect(img), "red"), 2);
+  }
+}
+
+// A glossy brick under a lamp: half of its top face, beyond a diagonal, is a near-white sheen
+// that no colour class takes, fading into the red over ramp_px, inside the brick's dark rim.
+// Its red is about a triangle, half of its rectangle: not a brick by the fill test, until the
+// sheen is given back.
+void DrawGlossyBrick(cv::Mat& img, cv::Point2f centre, float side, float angle_deg,
+                     const cv::Scalar& sheen = cv::Scalar(238, 236, 248)) {
+  DrawRect(img, centre, {side, side}, angle_deg, cv::Scalar(45, 45, 55));  // the dark rim
+  const cv::Scalar red = Bgr("red");
+  const double a = angle_deg * CV_PI / 180, half = 0.5 * (side - 6), ramp_px = 16;
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const double dx = x - centre.x, dy = y - centre.y;
+      const double along = dx * std::cos(a) + dy * std::sin(a);
+      const double across = -dx * std::sin(a) + dy * std::cos(a);
+      if (std::abs(along) > half || std::abs(across) > half) continue;
+      const double t = std::clamp((along + across) / std::sqrt(2.0) / ramp_px, 0.0, 1.0);
+      for (int c = 0; c < 3; ++c)
+        img.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uint8_t>((1 - t) * red[c] + t * sheen[c]);
+    }
+  }
+}
+
+TEST(PerceptionSynthetic, AGlossyBricksSheenIsGivenBackToIt) {
+  Perception perception;
+  {
+    cv::Mat img = Table(8);
+    DrawGlossyBrick(img, {300, 240}, 90, 10);
+    const DetectionResult r = perception.Detect(img);
+    ASSERT_EQ(Count(r, "red"), 1);
+    EXPECT_TRUE(r.bricks[0].graspable) << r.bricks[0].note;
+    EXPECT_NEAR(r.bricks[0].length_px, 84, 4);  // the top face, inside the rim
+    EXPECT_NEAR(r.bricks[0].width_px, 84, 4);
+  }
+  {
+    cv::Mat img = Table(9);
+    const double a = 10 * CV_PI / 180;
+    const cv::Point2f down(float(-std::sin(a)), float(std::cos(a)));
+    DrawGlossyBrick(img, {300, 190}, 90, 10);
+    DrawGlossyBrick(img, cv::Point2f(300, 190) + 91.0f * down, 90, 10);
+    const DetectionResult r = perception.Detect(img);
+    EXPECT_EQ(Count(r, "red"), 2);
+    for (const Brick& b : r.bricks) EXPECT_TRUE(b.graspable) << b.note;
+  }
+  {  // A dark shade, not a highlight, where the sheen was: what the red lacks is not given to it.
+    cv::Mat img = Table(10);
+    DrawGlossyBrick(img, {300, 240}, 90, 10, cv::Scalar(40, 40, 44));
+    const DetectionResult r = perception.Detect(img);
+    ASSERT_EQ(r.bricks.size(), 1u);
+    EXPECT_FALSE(r.bricks[0].graspable);
+    EXPECT_EQ(r.bricks[0].note, "connected shape, not graspable");
   }
 }
 
