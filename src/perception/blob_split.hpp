@@ -19,14 +19,14 @@ struct SplitBuffers {
 // size). Returns the part masks (CV_8U 0/255), one per marker, or just the blob when it has
 // a single marker. min_part_area: smallest part kept, pixels. keep_split, when given, is asked
 // about every split (the blob and its parts) and a split it refuses is not made.
+using SplitCheck = std::function<bool(const cv::Mat& blob, const std::vector<cv::Mat>& parts)>;
+std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
+                               SplitBuffers& buffers, const SplitCheck& keep_split = nullptr);
+
 // The share of its rectangle a part fills: its pixels over the area of the minAreaRect of its
 // largest outline (pixel centres, so 1 px wider and longer), and that rectangle in rect when
 // given. 0 for an empty part.
 double RectFill(const cv::Mat& part, std::vector<std::vector<cv::Point>>& contours,
                 cv::RotatedRect* rect = nullptr);
-
-using SplitCheck = std::function<bool(const cv::Mat& blob, const std::vector<cv::Mat>& parts)>;
-std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
-                               SplitBuffers& buffers, const SplitCheck& keep_split = nullptr);
 
 }  // namespace brickkit::perception

@@ -330,10 +330,11 @@ cv::Mat WithSheen(const perception::BlobContext& ctx, const std::string& colour,
   return region;
 }
 
-// 5. Split a blob of one colour into touching bricks, then fit, measure and check each part.
+// 5. Split a blob of one colour into touching bricks, then fit, measure and check each part;
+// a part that is not a rectangle is tried again with its sheen (recover_sheen; once).
 void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, const cv::Mat& blob,
                  const cv::Rect& box, perception::SplitBuffers& split,
-                 std::vector<std::vector<cv::Point>>& contours, bool sheen = true) {
+                 std::vector<std::vector<cv::Point>>& contours, bool recover_sheen = true) {
   DetectionResult& r = *ctx.result;
   // With a camera, a split none of whose parts is a brick is refused when the blob is
   // a brick or a clean rectangle (a row of bricks, measured whole in AnalysePart): the
@@ -375,7 +376,7 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
       RefitAsCluster(ctx, colour, part, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
                      contours);
     }
-    if (sheen && NotRectangular(r, n_bricks, n_rejected)) {
+    if (recover_sheen && NotRectangular(r, n_bricks, n_rejected)) {
       const cv::Mat region = WithSheen(ctx, colour, blob, part, box, contours);
       if (region.empty()) continue;
       const std::vector<Brick> kept_bricks(r.bricks.begin() + n_bricks, r.bricks.end());
