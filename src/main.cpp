@@ -38,9 +38,11 @@ int Usage(std::ostream& out) {
 int main(int argc, char** argv) {
   // OpenCV's thread pool splits a call's rows across the cores, and perception's calls are on
   // patches a few hundred pixels across: waking the pool cost more than it saved. Detect on
-  // the rendered clutter frames, 2 cores, median of 3: 1.71-1.82 ms on the calling thread
-  // against 2.06-2.09 ms with the pool (brickkit_bench, three alternating pairs). A campaign's
-  // workers are threads too; each now keeps its OpenCV work on its own core.
+  // the rendered frames, 2 cores, brickkit_bench medians of 3, three alternating pairs: clutter
+  // 1.72-1.73 ms on the calling thread against 2.00 ms with the pool (the third pair's
+  // calling-thread run was disturbed: 2.26 ms, spread 19%, against 1.85), lighting 0.75-0.76
+  // against 0.81-0.85 ms, demo1 0.51-0.52 against 0.55 ms. A campaign's workers are threads
+  // too; each keeps its OpenCV work on its own core.
   cv::setNumThreads(1);
   if (argc < 2) return Usage(std::cerr);
   const std::string name = argv[1];
