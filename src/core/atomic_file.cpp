@@ -13,10 +13,15 @@ namespace brickkit {
 namespace {
 std::string TempSibling(const std::string& path) {
   const std::filesystem::path p(path);
-  // Keep the extension so that writers choosing a format by it (cv::imwrite) still can.
-  return (p.parent_path() /
-          ("." + p.stem().string() + ".tmp" + std::to_string(::getpid()) + p.extension().string()))
-      .string();
+  // Keep the extension so that writers choosing a format by it (cv::imwrite) still can. The
+  // name is appended to, not built as "." + ...: GCC 12 warned (-Wrestrict) on that operator+
+  // inlined here, a false positive of its.
+  std::string name = ".";
+  name += p.stem().string();
+  name += ".tmp";
+  name += std::to_string(::getpid());
+  name += p.extension().string();
+  return (p.parent_path() / name).string();
 }
 }  // namespace
 
