@@ -224,6 +224,31 @@ bool NotABrick(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
   return false;
 }
 
+// What the analysis of a part added to the result (from n_bricks, n_rejected on), taken out
+// while another reading of the part is tried; Restore() puts it back in that reading's place.
+class FirstReading {
+ public:
+  FirstReading(DetectionResult& r, size_t n_bricks, size_t n_rejected)
+      : r_(r),
+        n_bricks_(n_bricks),
+        n_rejected_(n_rejected),
+        bricks_(r.bricks.begin() + n_bricks, r.bricks.end()),
+        rejected_(r.rejected.begin() + n_rejected, r.rejected.end()) {
+    r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
+  }
+  void Restore() {
+    r_.bricks.resize(n_bricks_), r_.rejected.resize(n_rejected_);
+    r_.bricks.insert(r_.bricks.end(), bricks_.begin(), bricks_.end());
+    r_.rejected.insert(r_.rejected.end(), rejected_.begin(), rejected_.end());
+  }
+
+ private:
+  DetectionResult& r_;
+  size_t n_bricks_, n_rejected_;
+  std::vector<Brick> bricks_;
+  std::vector<Rejection> rejected_;
+};
+
 // Replaces what AnalysePart added for the part (from n_bricks, n_rejected on; nothing when it
 // is called before AnalysePart) by the bricks of a fitted cluster, when every one of them is
 // measured as a graspable brick of the family.
@@ -235,9 +260,7 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
       perception::FitCluster(part, scale.px_per_m, family);
   if (fitted.empty()) return;
   DetectionResult& r = *ctx.result;
-  const std::vector<Brick> kept_bricks(r.bricks.begin() + n_bricks, r.bricks.end());
-  const std::vector<Rejection> kept_rejected(r.rejected.begin() + n_rejected, r.rejected.end());
-  r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
+  FirstReading first(r, n_bricks, n_rejected);
   bool all_bricks = true;
   for (const perception::FittedBrick& f : fitted) {
     const size_t before = r.bricks.size();
@@ -248,10 +271,7 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
     all_bricks = b.graspable && !b.size.empty();
     b.note = "fitted cluster";
   }
-  if (all_bricks && r.rejected.size() == n_rejected) return;
-  r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
-  r.bricks.insert(r.bricks.end(), kept_bricks.begin(), kept_bricks.end());
-  r.rejected.insert(r.rejected.end(), kept_rejected.begin(), kept_rejected.end());
+  if (!all_bricks || r.rejected.size() != n_rejected) first.Restore();
 }
 
 // Whether what AnalysePart (and a cluster refit) made of a part, from n_bricks, n_rejected on,
@@ -379,18 +399,13 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
     if (recover_sheen && NotRectangular(r, n_bricks, n_rejected)) {
       const cv::Mat region = WithSheen(ctx, colour, blob, part, box, contours);
       if (region.empty()) continue;
-      const std::vector<Brick> kept_bricks(r.bricks.begin() + n_bricks, r.bricks.end());
-      const std::vector<Rejection> kept_rejected(r.rejected.begin() + n_rejected, r.rejected.end());
-      r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
+      FirstReading first(r, n_bricks, n_rejected);
       AnalyseBlob(ctx, colour, region, box, split, contours, false);
       // Kept only when every piece of the region is a graspable brick.
       bool all_bricks = r.bricks.size() > n_bricks && r.rejected.size() == n_rejected;
       for (size_t i = n_bricks; i < r.bricks.size(); ++i)
         all_bricks = all_bricks && r.bricks[i].graspable;
-      if (all_bricks) continue;
-      r.bricks.resize(n_bricks), r.rejected.resize(n_rejected);
-      r.bricks.insert(r.bricks.end(), kept_bricks.begin(), kept_bricks.end());
-      r.rejected.insert(r.rejected.end(), kept_rejected.begin(), kept_rejected.end());
+      if (!all_bricks) first.Restore();
     }
   }
 }
