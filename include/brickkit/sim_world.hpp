@@ -60,8 +60,9 @@ class SimWorld {
   int brick_body(int id) const { return brick_body_[id]; }
   int distractor_body(int id) const { return distractor_body_[id]; }
   bool dropped(int id) const;  // false only for a staged brick still waiting on the shelf
-  // Puts a brick at rest at `position` (centre, in B) with `yaw` (sim-only: faults, tests).
-  void MoveBrick(int id, const Eigen::Vector3d& position, double yaw);
+  // Puts a brick at rest at `position` (centre, in B) with `yaw`, and rolled by `roll` about
+  // its long axis (pi/2: on its side) (sim-only: faults, tests).
+  void MoveBrick(int id, const Eigen::Vector3d& position, double yaw, double roll = 0);
 
   // Moves the calibration board's face to X_BF (scene.calibration); throws BackendError when
   // the scene has no board.

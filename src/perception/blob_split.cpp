@@ -167,6 +167,31 @@ double RectFill(const cv::Mat& part, std::vector<std::vector<cv::Point>>& contou
   return cv::countNonZero(part) / std::max(1.0, (r.size.width + 1.0) * (r.size.height + 1.0));
 }
 
+double EdgeYawDeg(const std::vector<cv::Point>& outline) {
+  constexpr int kChord = 4;                         // points a chord spans
+  constexpr double kBand = 4 * 12.0 * CV_PI / 180;  // chords kept: within 12 deg of the mean
+  const int n = int(outline.size());
+  if (n < 2 * kChord) return 0;
+  std::vector<double> angle4(n), length(n);
+  double sx = 0, sy = 0;
+  for (int i = 0; i < n; ++i) {
+    const cv::Point d = outline[(i + kChord) % n] - outline[i];
+    angle4[i] = 4 * std::atan2(double(d.y), double(d.x));
+    length[i] = std::hypot(double(d.x), double(d.y));
+    sx += length[i] * std::cos(angle4[i]), sy += length[i] * std::sin(angle4[i]);
+  }
+  double mean = std::atan2(sy, sx);
+  for (int pass = 0; pass < 2; ++pass) {
+    sx = sy = 0;
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(std::remainder(angle4[i] - mean, 2 * CV_PI)) >= kBand) continue;
+      sx += length[i] * std::cos(angle4[i]), sy += length[i] * std::sin(angle4[i]);
+    }
+    if (sx != 0 || sy != 0) mean = std::atan2(sy, sx);
+  }
+  return std::remainder(mean / 4 * 180 / CV_PI, 90.0);
+}
+
 std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
                                    SplitBuffers& b) {
   // Seams: thin structures darker than their surroundings on both sides. A shadow edge is a

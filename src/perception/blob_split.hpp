@@ -29,4 +29,11 @@ std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double m
 double RectFill(const cv::Mat& part, std::vector<std::vector<cv::Point>>& contours,
                 cv::RotatedRect* rect = nullptr);
 
+// The yaw modulo 90 deg of the edges of an outline (every pixel, as CHAIN_APPROX_NONE lists
+// them), degrees in [-45, 45): the length-weighted mean direction of its chords four points
+// long, with angles taken four times so that sides at right angles agree, then twice more
+// over the chords within 12 deg of that mean (those across a corner are not). A pixel
+// staircase's chords average to its line's direction.
+double EdgeYawDeg(const std::vector<cv::Point>& outline);
+
 }  // namespace brickkit::perception

@@ -1,6 +1,6 @@
 // Touching bricks that no cut separates: a cluster's bricks share their yaw, so the blob is
 // explained as the union of two or three family rectangles, all axis-parallel in the blob's
-// rectangle frame, placed by a small beam search over the pixel grid.
+// outline's edge frame, placed by a small beam search over the pixel grid.
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -193,14 +193,15 @@ Eigen::Isometry3d SimWorld::PlaceArm(const std::array<double, 7>& q) {
 
 bool SimWorld::dropped(int id) const { return dropped_[id]; }
 
-void SimWorld::MoveBrick(int id, const Eigen::Vector3d& position, double yaw) {
+void SimWorld::MoveBrick(int id, const Eigen::Vector3d& position, double yaw, double roll) {
   mjtNum* q = data_->qpos + brick_qpos_[id];
   q[0] = position.x();
   q[1] = position.y();
   q[2] = position.z();
-  q[3] = std::cos(0.5 * yaw);
-  q[4] = q[5] = 0;
-  q[6] = std::sin(0.5 * yaw);
+  // The brick's long side is its body's x axis: yaw about B's z, then roll about that x.
+  const Eigen::Quaterniond turn = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+  q[3] = turn.w(), q[4] = turn.x(), q[5] = turn.y(), q[6] = turn.z();
   for (int k = 0; k < 6; ++k) data_->qvel[brick_dof_[id] + k] = 0;
   mj_forward(model_.get(), data_);
 }

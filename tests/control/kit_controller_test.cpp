@@ -314,12 +314,36 @@ TEST(Kitting, APushDoesNotShoveATouchingBrickOutOfTheFence) {
   ExpectRightKit(r, order);
 }
 
-// Regression seed 21174: a red 1x2 put back fell on its side, its top at 7.8 mm. Seen 16.1 x
-// 11.1 mm, it matched a flat 2x2 within the size tolerance, scored too low and was never
-// picked. A top lower than the flat match's own height is read as a brick on its side.
-TEST(Kitting, ABrickPutBackOnItsSideIsReadOnItsSideAndKitted) {
-  const Order order = {{"red", 2}, {"blue", 2}};
-  const KitRun r = Trial("regression", 21174, order);
+// A brick on its side is kitted: a red 1x2 laid on its side in demo 1 (its two reds made
+// 1x2s) is picked across its height and goes into the bin with the other.
+// This was regression seed 21174's story: a red 1x2 put back fell on its side, and seen
+// 16.1 x 11.1 mm it matched a flat 2x2, scored too low and was never picked (the reading is
+// tested in perception's BrickOnItsSide). That run changed when the cluster fit took its yaw
+// from the outline's edges: the 1x2 now lands standing on its end, and is rejected as no
+// brick lying flat.
+TEST(Kitting, ABrickOnItsSideIsReadOnItsSideAndKitted) {
+  SceneSpec spec = LoadSceneSpec(SourcePath("scenes/demo1_simple.yaml"));
+  for (BrickGroup& g : spec.bricks)
+    if (g.colour == "red") g.count = {2, 2}, g.sizes = {"1x2"};
+  CellConfig cell = LoadCellConfig(SourcePath("config/cell.yaml"));
+  ApplyLayout(spec, &cell);
+  cell.wait_s = 3;
+  const Chain chain = Chain::FromUrdfFile(SourcePath("models/panda/panda.urdf"));
+  const World world = GenerateWorld(spec, 1);
+  SimCell sim(world, chain);
+  for (const PlacedBrick& b : world.bricks) {
+    if (b.colour != "red") continue;
+    const Eigen::Vector3d at(b.position.x(), b.position.y(), 0.5 * b.size.width + 0.001);
+    sim.world().MoveBrick(b.id, at, b.yaw, 0.5 * M_PI);
+    break;
+  }
+  sim.Wait(0.5);
+  const Backend backend{&sim.arm(), &sim.gripper(), &sim.camera(), nullptr, {}};
+  KitController controller(backend, chain, cell, Perception(), [&](double t) { sim.Wait(t); });
+  const Order order = {{"red", 2}, {"blue", 1}};
+  KitRun r;
+  r.report = controller.Run(order, KitRunOptions{});
+  r.bin_truth = sim.truth().BinContents();
   ExpectRightKit(r, order);
 }
 

@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "perception/blob_split.hpp"
+
 namespace brickkit::perception {
 namespace {
 
@@ -73,6 +75,55 @@ void ExpectStaircaseFitted(double angle_deg) {
 
 TEST(ClusterFit, AStaircaseOfTwoBricksIsFittedAsBoth) {
   for (const double angle : {0.0, 17.0, 30.0, -52.0}) ExpectStaircaseFitted(angle);
+}
+
+// Draws an l x w (px) rectangle at angle_deg with its corners to 1/256 px.
+void DrawExact(cv::Mat& mask, cv::Point2d centre, double l, double w, double angle_deg) {
+  constexpr int kShift = 8;
+  const cv::RotatedRect r{cv::Point2f(centre), cv::Size2f(float(l), float(w)), float(angle_deg)};
+  cv::Point2f p[4];
+  r.points(p);
+  std::vector<cv::Point> poly;
+  for (const cv::Point2f& q : p)
+    poly.emplace_back(cvRound(q.x * (1 << kShift)), cvRound(q.y * (1 << kShift)));
+  cv::fillConvexPoly(mask, poly, 255, cv::LINE_8, kShift);
+}
+
+TEST(ClusterFit, TheOutlinesEdgesGiveAClustersYaw) {
+  // Two family bricks touching side to side or end to end, offset at random along the side
+  // they share, at a random yaw, at the overhead camera's scale (a 2x4 about 25 x 13 px).
+  constexpr double kCameraPxPerM = 800;
+  cv::RNG rng(7);
+  double edge_sq = 0, rect_sq = 0, edge_max = 0;
+  int n = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double yaw = rng.uniform(-45.0, 45.0), a = yaw * M_PI / 180;
+    const cv::Point2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+    const FamilyMember& p = Family()[rng.uniform(0, int(Family().size()))];
+    const FamilyMember& q = Family()[rng.uniform(0, int(Family().size()))];
+    const double pl = p.length * kCameraPxPerM, pw = p.width * kCameraPxPerM;
+    const double ql = q.length * kCameraPxPerM, qw = q.width * kCameraPxPerM;
+    const cv::Point2d c(100.3, 99.6);
+    const cv::Point2d d = rng.uniform(0, 2)
+                              ? along * (rng.uniform(-0.5, 0.5) * pl) + across * (0.5 * (pw + qw))
+                              : along * (0.5 * (pl + ql)) + across * (rng.uniform(-0.5, 0.5) * pw);
+    cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
+    DrawExact(mask, c, pl, pw, yaw);
+    DrawExact(mask, c + d, ql, qw, yaw);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    if (contours.size() != 1) continue;  // a corner-to-corner touch leaves two outlines
+    const double edge = std::abs(std::remainder(EdgeYawDeg(contours[0]) - yaw, 90.0));
+    const double rect = std::abs(std::remainder(cv::minAreaRect(contours[0]).angle - yaw, 90.0));
+    edge_sq += edge * edge, rect_sq += rect * rect, edge_max = std::max(edge_max, edge);
+    ++n;
+  }
+  ASSERT_GT(n, 250);
+  const double edge_rms = std::sqrt(edge_sq / n), rect_rms = std::sqrt(rect_sq / n);
+  // Measured: the edges 0.68 deg rms (4.5 at most), the rectangle 2.2 deg rms.
+  EXPECT_LT(edge_rms, 1.0);
+  EXPECT_LT(edge_rms, 0.4 * rect_rms);
+  EXPECT_LT(edge_max, 6.0);
 }
 
 TEST(ClusterFit, ABlobOneBrickExplainsIsLeftWhole) {
