@@ -298,7 +298,11 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
   const double own_fill = Fill(blob, b);
   if (own_fill >= 0.9 || contour.size() < 8) return {};
   const cv::RotatedRect rect = cv::minAreaRect(contour);
-  const double a = rect.angle * CV_PI / 180.0;
+  // Cuts run along the outline's edges, which the bricks' sides make, rather than along its
+  // rectangle, which a staircase of bricks turns (kept clutter frames 16000-21039: false
+  // detections 74 -> 58 from colour and 52 -> 36 with depth, recall +3 and +2 bricks; unseen
+  // 24000-24079: recall 0.914 -> 0.923, precision 0.960 -> 0.968 from colour).
+  const double a = EdgeYawDeg(contour) * CV_PI / 180.0;
   const cv::Point2f axes[2] = {{float(std::cos(a)), float(std::sin(a))},
                                {float(-std::sin(a)), float(std::cos(a))}};
   std::vector<int> hull;
