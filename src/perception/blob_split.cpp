@@ -1,7 +1,9 @@
 #include "perception/blob_split.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "perception/small_morph.hpp"
@@ -150,7 +152,47 @@ std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double
   return parts;
 }
 
-double Fill(const cv::Mat& part, SplitBuffers& b) { return RectFill(part, b.contours); }
+// RectFill, found without tracing the outline when the part is one run of pixels in each of a
+// band of rows, each run touching the one above (8-connected): then the part is one piece, the
+// hull of its outline is that of its runs' ends, and so is the rectangle (the fills agree to
+// 1e-9 on every such part of the kept clutter frames 16000-16039). Otherwise it is traced.
+double Fill(const cv::Mat& part, SplitBuffers& b) {
+  b.ends.clear();
+  int count = 0, prev_first = 0, prev_last = -2, last_row = -2;
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    // The row's set pixels (0 or 255 each) eight at a time: their count, first and last (the
+    // first pixel is the word's low byte).
+    static_assert(std::endian::native == std::endian::little);
+    int first = -1, last = -1, n = 0, x = 0;
+    for (; x + 8 <= part.cols; x += 8) {
+      uint64_t word;
+      std::memcpy(&word, m + x, 8);
+      if (!word) continue;
+      // The bytes' low bits summed into the top byte (one multiply, not a popcount call).
+      n += int(((word & 0x0101010101010101ull) * 0x0101010101010101ull) >> 56);
+      if (first < 0) first = x + std::countr_zero(word) / 8;
+      last = x + 7 - std::countl_zero(word) / 8;
+    }
+    for (; x < part.cols; ++x) {
+      if (!m[x]) continue;
+      ++n;
+      if (first < 0) first = x;
+      last = x;
+    }
+    if (first < 0) continue;
+    // One run touching the row above's (8-connected), or the part is traced.
+    if (n != last - first + 1 ||
+        (last_row >= 0 && (last_row != y - 1 || first > prev_last + 1 || last < prev_first - 1)))
+      return RectFill(part, b.contours);
+    count += n;
+    b.ends.emplace_back(first, y), b.ends.emplace_back(last, y);
+    prev_first = first, prev_last = last, last_row = y;
+  }
+  if (b.ends.empty()) return 0;
+  const cv::RotatedRect r = cv::minAreaRect(b.ends);
+  return count / std::max(1.0, (r.size.width + 1.0) * (r.size.height + 1.0));
+}
 
 }  // namespace
 
@@ -167,25 +209,49 @@ double RectFill(const cv::Mat& part, std::vector<std::vector<cv::Point>>& contou
   return cv::countNonZero(part) / std::max(1.0, (r.size.width + 1.0) * (r.size.height + 1.0));
 }
 
+namespace {
+
+// A chord of kChord outline points: |dx|, |dy| <= kChord (each step is to an 8-neighbour),
+// so the few there are have their angle (times four), length and direction in a table.
+constexpr int kChord = 4;
+struct Chord {
+  double angle4 = 0, length = 0, x4 = 0, y4 = 0;  // x4, y4: length-weighted cos, sin of angle4
+};
+const Chord& ChordOf(const cv::Point& d) {
+  static const std::vector<Chord> table = [] {
+    std::vector<Chord> t((2 * kChord + 1) * (2 * kChord + 1));
+    for (int dy = -kChord; dy <= kChord; ++dy)
+      for (int dx = -kChord; dx <= kChord; ++dx) {
+        Chord& c = t[(dy + kChord) * (2 * kChord + 1) + dx + kChord];
+        c.angle4 = 4 * std::atan2(double(dy), double(dx));
+        c.length = std::hypot(double(dx), double(dy));
+        c.x4 = c.length * std::cos(c.angle4), c.y4 = c.length * std::sin(c.angle4);
+      }
+    return t;
+  }();
+  return table[(d.y + kChord) * (2 * kChord + 1) + d.x + kChord];
+}
+
+}  // namespace
+
 double EdgeYawDeg(const std::vector<cv::Point>& outline) {
-  constexpr int kChord = 4;                         // points a chord spans
   constexpr double kBand = 4 * 12.0 * CV_PI / 180;  // chords kept: within 12 deg of the mean
   const int n = int(outline.size());
   if (n < 2 * kChord) return 0;
-  std::vector<double> angle4(n), length(n);
+  std::vector<const Chord*> chords(n);
   double sx = 0, sy = 0;
   for (int i = 0; i < n; ++i) {
     const cv::Point d = outline[(i + kChord) % n] - outline[i];
-    angle4[i] = 4 * std::atan2(double(d.y), double(d.x));
-    length[i] = std::hypot(double(d.x), double(d.y));
-    sx += length[i] * std::cos(angle4[i]), sy += length[i] * std::sin(angle4[i]);
+    if (std::abs(d.x) > kChord || std::abs(d.y) > kChord) return 0;  // not a traced outline
+    chords[i] = &ChordOf(d);
+    sx += chords[i]->x4, sy += chords[i]->y4;
   }
   double mean = std::atan2(sy, sx);
   for (int pass = 0; pass < 2; ++pass) {
     sx = sy = 0;
-    for (int i = 0; i < n; ++i) {
-      if (std::abs(std::remainder(angle4[i] - mean, 2 * CV_PI)) >= kBand) continue;
-      sx += length[i] * std::cos(angle4[i]), sy += length[i] * std::sin(angle4[i]);
+    for (const Chord* c : chords) {
+      if (std::abs(std::remainder(c->angle4 - mean, 2 * CV_PI)) >= kBand) continue;
+      sx += c->x4, sy += c->y4;
     }
     if (sx != 0 || sy != 0) mean = std::atan2(sy, sx);
   }
@@ -352,12 +418,12 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
 namespace {
 
 void SplitRecursively(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
-                      SplitBuffers& b, const SplitCheck& keep_split, int depth,
+                      SplitBuffers& b, const SplitCheck& keep_split, int depth, int levels,
                       std::vector<cv::Mat>& out) {
   std::vector<cv::Mat> parts;
   // A seam is a line a few pixels wide: only blobs tens of pixels across can show one.
   const bool seams_visible = std::min(blob.rows, blob.cols) >= 40;
-  if (depth < 5) {
+  if (depth < levels) {
     if (seams_visible) parts = CutAlongSeams(blob, bgr, min_part_area, b);
     if (parts.empty()) parts = CutConcavities(blob, min_part_area, b);
   }
@@ -367,15 +433,15 @@ void SplitRecursively(const cv::Mat& blob, const cv::Mat& bgr, double min_part_a
     return;
   }
   for (const cv::Mat& p : parts)
-    SplitRecursively(p, bgr, min_part_area, b, keep_split, depth + 1, out);
+    SplitRecursively(p, bgr, min_part_area, b, keep_split, depth + 1, levels, out);
 }
 
 }  // namespace
 
 std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
-                               SplitBuffers& b, const SplitCheck& keep_split) {
+                               SplitBuffers& b, const SplitCheck& keep_split, int levels) {
   std::vector<cv::Mat> out;
-  SplitRecursively(blob.clone(), bgr, min_part_area, b, keep_split, 0, out);
+  SplitRecursively(blob.clone(), bgr, min_part_area, b, keep_split, 0, levels, out);
   return out;
 }
 

@@ -13,6 +13,7 @@ struct SplitBuffers {
   cv::Mat lum, blackhat, core, dist, seeds, labels, part;
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Point3i> taken;  // (x, y, label) given to unlabelled pixels
+  std::vector<cv::Point> ends;     // the ends of a part's row runs
 };
 
 // blob: CV_8U 0/255 filled mask of one connected blob; bgr: the image patch under it (same
@@ -21,7 +22,8 @@ struct SplitBuffers {
 // about every split (the blob and its parts) and a split it refuses is not made.
 using SplitCheck = std::function<bool(const cv::Mat& blob, const std::vector<cv::Mat>& parts)>;
 std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
-                               SplitBuffers& buffers, const SplitCheck& keep_split = nullptr);
+                               SplitBuffers& buffers, const SplitCheck& keep_split = nullptr,
+                               int levels = 5);
 
 // The share of its rectangle a part fills: its pixels over the area of the minAreaRect of its
 // largest outline (pixel centres, so 1 px wider and longer), and that rectangle in rect when
