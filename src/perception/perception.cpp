@@ -369,19 +369,40 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
       return m.member < 0 && m.fill < kRowFill;
     };
   }
-  const std::vector<cv::Mat> parts =
-      perception::SplitBlob(blob, ctx.bgr(box), 0.5 * ctx.min_area_px, split, keep_split);
+  // The split one level deep first. A blob it cuts, not into an L or T, is explained whole
+  // as a cluster of family bricks sharing a yaw; the parts are measured, split as deep as
+  // they go, when no fit is clearly better than one brick or another fit is as good (clutter
+  // recall 0.870 -> 0.905 on seeds 10040-10079, 0.872 -> 0.882 on 100-139; yaw p95 5.7 -> 2.4
+  // deg on 100-139). A fitted cluster's parts are not split further. (Fitting only after the
+  // whole split, as before: 2 bricks fewer matched in each mode on the kept clutter frames
+  // 16000-21039, the same on unseen 24000-24079, and 4% more of Detect's instructions.)
+  const double min_part = 0.5 * ctx.min_area_px;
+  std::vector<cv::Mat> parts =
+      perception::SplitBlob(blob, ctx.bgr(box), min_part, split, keep_split, 1);
+  bool fit_tried = false;
+  if (ctx.camera && parts.size() > 1 && !IsConnectedShape(parts, contours)) {
+    const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
+    RefitAsCluster(ctx, colour, blob, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
+                   contours);
+    if (r.bricks.size() > n_bricks) return;
+    fit_tried = true;
+  }
+  if (parts.size() > 1) {
+    std::vector<cv::Mat> deeper;
+    for (const cv::Mat& p : parts) {
+      for (cv::Mat& q : perception::SplitBlob(p, ctx.bgr(box), min_part, split, keep_split, 4))
+        deeper.push_back(std::move(q));
+    }
+    parts = std::move(deeper);
+  }
   // Bricks of a cluster share their yaw; parts meeting at right angles are one
   // connected object (an L or T), reported whole and flagged not graspable.
   if (parts.size() > 1 && IsConnectedShape(parts, contours)) {
     perception::AnalysePart(ctx, colour, blob, box, perception::PartKind::kConnected, contours);
     return;
   }
-  // A blob the split cut into parts (not an L or T) is first explained whole as a cluster
-  // of family bricks sharing a yaw; the split's parts are measured when no fit is clearly
-  // better than one brick or another fit is as good (clutter recall 0.870 -> 0.905 on
-  // seeds 10040-10079, 0.872 -> 0.882 on 100-139; yaw p95 5.7 -> 2.4 deg on 100-139).
-  if (ctx.camera && parts.size() > 1) {
+  // A blob whose first cut made an L or T but whose parts split deeper do not: fitted now.
+  if (ctx.camera && parts.size() > 1 && !fit_tried) {
     const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
     RefitAsCluster(ctx, colour, blob, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
                    contours);
