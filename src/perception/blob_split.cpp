@@ -363,14 +363,6 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
   const std::vector<cv::Point> contour = b.contours[largest];
   const double own_fill = Fill(blob, b);
   if (own_fill >= 0.9 || contour.size() < 8) return {};
-  const cv::RotatedRect rect = cv::minAreaRect(contour);
-  // Cuts run along the outline's edges, which the bricks' sides make, rather than along its
-  // rectangle, which a staircase of bricks turns (kept clutter frames 16000-21039: false
-  // detections 74 -> 58 from colour and 52 -> 36 with depth, recall +3 and +2 bricks; unseen
-  // 24000-24079: recall 0.914 -> 0.923, precision 0.960 -> 0.968 from colour).
-  const double a = EdgeYawDeg(contour) * CV_PI / 180.0;
-  const cv::Point2f axes[2] = {{float(std::cos(a)), float(std::sin(a))},
-                               {float(-std::sin(a)), float(std::cos(a))}};
   std::vector<int> hull;
   cv::convexHull(contour, hull, false, false);
   std::vector<cv::Vec4i> defects;
@@ -387,12 +379,20 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
   // concavity between bricks.
   const double min_depth =
       std::max(kMinDefectDepthPx, 0.04 * std::sqrt(double(cv::countNonZero(blob))));
-  const double reach = rect.size.width + rect.size.height;
   // Without a concave corner a blob has no neck either (the distance transform of a convex
   // region has one peak region): nothing to cut.
   bool concave = false;
   for (const cv::Vec4i& d : defects) concave = concave || d[3] / 256.0 >= min_depth;
   if (!concave) return {};
+  const cv::RotatedRect rect = cv::minAreaRect(contour);
+  const double reach = rect.size.width + rect.size.height;
+  // Cuts run along the outline's edges, which the bricks' sides make, rather than along its
+  // rectangle, which a staircase of bricks turns (kept clutter frames 16000-21039: false
+  // detections 74 -> 58 from colour and 52 -> 36 with depth, recall +3 and +2 bricks; unseen
+  // 24000-24079: recall 0.914 -> 0.923, precision 0.960 -> 0.968 from colour).
+  const double a = EdgeYawDeg(contour) * CV_PI / 180.0;
+  const cv::Point2f axes[2] = {{float(std::cos(a)), float(std::sin(a))},
+                               {float(-std::sin(a)), float(std::cos(a))}};
 
   std::vector<cv::Mat> best;
   double best_score = own_fill + 0.08;

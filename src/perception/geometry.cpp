@@ -4,7 +4,9 @@
 #include "perception/small_morph.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
@@ -338,6 +340,9 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
   // by the five parameters. A pixel's signed distance is that of the hexagon's half-plane it
   // lies furthest outside: the rectangle's four sides (normals +-a, +-b) and the two sides
   // parallel to the sweep (support function of rectangle + segment).
+  std::vector<float> ring_x(ring.size()), ring_y(ring.size()), dist(ring.size());
+  std::vector<int> nearest(ring.size());
+  for (size_t k = 0; k < ring.size(); ++k) ring_x[k] = ring[k].x, ring_y[k] = ring[k].y;
   std::vector<float> res(ring.size()), res_try(ring.size());
   std::vector<Eigen::Matrix<float, 5, 1>> jac(ring.size()), jac_try(ring.size());
   auto residuals = [&](const double* q, std::vector<float>& out,
@@ -377,15 +382,31 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
                        0.0f,      float(dc), float(-std::abs(ma)), float(-std::abs(mb))};
       }
     }
-    double e = 0;
-    for (size_t k = 0; k < ring.size(); ++k) {
-      const RingPixel& r = ring[k];
-      float d = -1e9f;
-      int active = 0;
-      for (int i = 0; i < n; ++i) {
-        const float di = planes[i].nx * r.x + planes[i].ny * r.y - planes[i].off;
-        if (di > d) d = di, active = i;
+    // Plane by plane over all the pixels, so that the loop vectorises (the same arithmetic,
+    // and the same first-found plane on a tie, as pixel by pixel).
+    const size_t count = ring.size();
+    std::fill(dist.begin(), dist.end(), -1e9f);
+    std::fill(nearest.begin(), nearest.end(), 0);
+    const float* __restrict xs = ring_x.data();
+    const float* __restrict ys = ring_y.data();
+    float* __restrict ds = dist.data();
+    int* __restrict is = nearest.data();
+    for (int i = 0; i < n; ++i) {
+      const float nx = planes[i].nx, ny = planes[i].ny, off = planes[i].off;
+      for (size_t k = 0; k < count; ++k) {
+        // Selected through a mask: GCC 12 vectorises bit operations, not a float select.
+        const float di = nx * xs[k] + ny * ys[k] - off, before = ds[k];
+        const int32_t further = -int32_t(di > before);
+        ds[k] = std::bit_cast<float>((std::bit_cast<int32_t>(di) & further) |
+                                     (std::bit_cast<int32_t>(before) & ~further));
+        is[k] = (i & further) | (is[k] & ~further);
       }
+    }
+    double e = 0;
+    for (size_t k = 0; k < count; ++k) {
+      const RingPixel& r = ring[k];
+      const float d = dist[k];
+      const int active = nearest[k];
       out[k] = std::clamp(-d, 0.0f, 1.0f) - r.value;
       e += double(out[k]) * out[k];
       if (!jac_out) continue;
