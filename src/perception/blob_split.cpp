@@ -101,14 +101,20 @@ std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double
     for (int x = 0; x < cols; ++x) l[x] = kept_id[l[x]];
   }
   // The blob's pixels without a label take their nearest labelled pixel's. The labels they
-  // take are written apart, so that they do not seed their neighbours.
+  // take are written apart, so that they do not seed their neighbours. The parts' pixels are
+  // counted on the way.
   const std::vector<cv::Point>& around = NearestFirst();
+  std::vector<int> count(kept + 1, 0);
   b.taken.clear();
   for (int y = 0; y < rows; ++y) {
     const uint8_t* m = blob.ptr<uint8_t>(y);
     const int* l = b.labels.ptr<int>(y);
     for (int x = 0; x < cols; ++x) {
-      if (!m[x] || l[x]) continue;
+      if (!m[x]) continue;
+      if (l[x]) {
+        ++count[l[x]];
+        continue;
+      }
       int found = 0;
       for (const cv::Point& o : around) {
         const int u = x + o.x, v = y + o.y;
@@ -125,30 +131,29 @@ std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double
           }
       }
       b.taken.push_back({x, y, found});
+      ++count[found];
     }
   }
   for (const cv::Point3i& t : b.taken) b.labels.ptr<int>(t.y)[t.x] = t.z;
-  std::vector<int> count(kept + 1, 0);
+  // Last-found first, as cv::findContours lists a mask's outlines; all written in one pass.
+  std::vector<cv::Mat> parts;
+  std::vector<int> part_of(kept + 1, -1);
+  for (int id = kept; id >= 1; --id) {
+    if (count[id] < min_part_area) continue;
+    part_of[id] = int(parts.size());
+    parts.push_back(cv::Mat::zeros(blob.size(), CV_8U));
+  }
+  if (parts.size() < 2) return {};
+  std::vector<uint8_t*> out(parts.size());
   for (int y = 0; y < rows; ++y) {
     const uint8_t* m = blob.ptr<uint8_t>(y);
     const int* l = b.labels.ptr<int>(y);
-    for (int x = 0; x < cols; ++x)
-      if (m[x]) ++count[l[x]];
-  }
-  // Last-found first, as cv::findContours lists a mask's outlines.
-  std::vector<cv::Mat> parts;
-  for (int id = kept; id >= 1; --id) {
-    if (count[id] < min_part_area) continue;
-    cv::Mat part(blob.size(), CV_8U);
-    for (int y = 0; y < rows; ++y) {
-      const uint8_t* m = blob.ptr<uint8_t>(y);
-      const int* l = b.labels.ptr<int>(y);
-      uint8_t* out = part.ptr<uint8_t>(y);
-      for (int x = 0; x < cols; ++x) out[x] = (m[x] && l[x] == id) ? 255 : 0;
+    for (size_t i = 0; i < parts.size(); ++i) out[i] = parts[i].ptr<uint8_t>(y);
+    for (int x = 0; x < cols; ++x) {
+      const int i = m[x] ? part_of[l[x]] : -1;
+      if (i >= 0) out[i][x] = 255;
     }
-    parts.push_back(std::move(part));
   }
-  if (parts.size() < 2) return {};
   return parts;
 }
 

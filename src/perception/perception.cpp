@@ -24,6 +24,7 @@ struct Perception::Workspace {
   std::vector<std::vector<cv::Point>> coarse_contours, fine_contours, part_contours;
   std::vector<cv::Vec4i> hierarchy;  // of fine_contours
   std::vector<int> samples;
+  std::vector<uint16_t> column_sums;  // CoarseLabels' two-row sums
   perception::SplitBuffers split;
 };
 
@@ -51,8 +52,10 @@ constexpr double kMaxHoleArea = 2 * M_PI * 0.0024 * 0.0024;
 
 // Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
 // f = 2, the usual case, has its own loop: the block sum unrolled, two rows at a time.
-void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels) {
+void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels,
+                  std::vector<uint16_t>& column_sums) {
   labels.create(crop.rows / f, crop.cols / f, CV_8U);
+  column_sums.resize(size_t(6) * labels.cols);
   const uint8_t* table = lut.data();
   for (int y = 0; y < labels.rows; ++y) {
     uint8_t* out = labels.ptr<uint8_t>(y);
@@ -70,12 +73,15 @@ void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& lab
       continue;
     }
     if (f == 2) {
+      // The two rows' sum first, channel by channel (a loop GCC vectorises), then each 2 x 2
+      // block's: the same sums as adding the four pixels at once, in half the instructions.
       const uint8_t* a = crop.ptr<uint8_t>(2 * y);
       const uint8_t* b = crop.ptr<uint8_t>(2 * y + 1);
-      for (int x = 0; x < labels.cols; ++x, a += 6, b += 6) {
-        const int s0 = a[0] + a[3] + b[0] + b[3];
-        const int s1 = a[1] + a[4] + b[1] + b[4];
-        const int s2 = a[2] + a[5] + b[2] + b[5];
+      const int n = 6 * labels.cols;
+      uint16_t* __restrict pair = column_sums.data();
+      for (int i = 0; i < n; ++i) pair[i] = uint16_t(a[i] + b[i]);
+      for (int x = 0; x < labels.cols; ++x, pair += 6) {
+        const int s0 = pair[0] + pair[3], s1 = pair[1] + pair[4], s2 = pair[2] + pair[5];
         out[x] = table[ColourLut::Index(uint8_t(s0 >> 2), uint8_t(s1 >> 2), uint8_t(s2 >> 2))];
       }
       continue;
@@ -490,7 +496,7 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
   // 3. Segment at reduced resolution.
   int f = config_.downsample;
   if (f == 0) f = result.crop.width >= 480 ? 2 : 1;
-  CoarseLabels(crop, f, ws.lut, ws.labels);
+  CoarseLabels(crop, f, ws.lut, ws.labels, ws.column_sums);
 
   perception::BlobContext ctx{
       bgr,           depth,         camera, &config_, &scale, min_area, ws.lut.opponent(),
