@@ -73,17 +73,17 @@ void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& lab
       continue;
     }
     if (f == 2) {
-      // The two rows' sum first, channel by channel (a loop GCC vectorises), then each 2 x 2
-      // block's: the same sums as adding the four pixels at once, in half the instructions.
+      // Each 2 x 2 block's channel sums, over 32 (the table's 5 bits), for every byte of the
+      // row pair in one loop that GCC vectorises (only every sixth triple is read), then the
+      // table: the same cells as summing each block's four pixels, in half the instructions.
+      static_assert(ColourLut::kBits == 5);
       const uint8_t* a = crop.ptr<uint8_t>(2 * y);
       const uint8_t* b = crop.ptr<uint8_t>(2 * y + 1);
-      const int n = 6 * labels.cols;
-      uint16_t* __restrict pair = column_sums.data();
-      for (int i = 0; i < n; ++i) pair[i] = uint16_t(a[i] + b[i]);
-      for (int x = 0; x < labels.cols; ++x, pair += 6) {
-        const int s0 = pair[0] + pair[3], s1 = pair[1] + pair[4], s2 = pair[2] + pair[5];
-        out[x] = table[ColourLut::Index(uint8_t(s0 >> 2), uint8_t(s1 >> 2), uint8_t(s2 >> 2))];
-      }
+      const int n = 6 * labels.cols - 3;
+      uint16_t* __restrict q = column_sums.data();
+      for (int i = 0; i < n; ++i) q[i] = uint16_t((a[i] + b[i] + a[i + 3] + b[i + 3]) >> 5);
+      for (int x = 0; x < labels.cols; ++x, q += 6)
+        out[x] = table[(q[0] << 10) | (q[1] << 5) | q[2]];
       continue;
     }
     const uint8_t* rows[4];
