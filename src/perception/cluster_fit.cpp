@@ -116,7 +116,8 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   // p95 2.80 -> 2.31 and 2.59 -> 2.33 deg; and three searches instead of five.
   const double edge_turn = std::remainder(EdgeYawDeg(contours[largest]) - rect.angle, 90.0);
   for (const double turn_deg : {edge_turn, edge_turn - 1.0, edge_turn + 1.0}) {
-    // The canvas: the part turned so that its rectangle's sides run along the axes.
+    // The canvas: the part turned by the trial yaw, so that its bricks' sides run along the
+    // axes.
     const int side = int(std::ceil(std::hypot(part.cols, part.rows))) + 4;
     cv::Mat turn = cv::getRotationMatrix2D(rect.center, rect.angle + turn_deg, 1.0);
     turn.at<double>(0, 2) += 0.5 * side - rect.center.x;

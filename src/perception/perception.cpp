@@ -24,7 +24,7 @@ struct Perception::Workspace {
   std::vector<std::vector<cv::Point>> coarse_contours, fine_contours, part_contours;
   std::vector<cv::Vec4i> hierarchy;  // of fine_contours
   std::vector<int> samples;
-  std::vector<uint16_t> column_sums;  // CoarseLabels' two-row sums
+  std::vector<uint16_t> column_sums;  // CoarseLabels' block sums of a row pair
   perception::SplitBuffers split;
 };
 
@@ -51,7 +51,7 @@ constexpr int kDarkRaw = 64;
 constexpr double kMaxHoleArea = 2 * M_PI * 0.0024 * 0.0024;
 
 // Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
-// f = 2, the usual case, has its own loop: the block sum unrolled, two rows at a time.
+// f = 2, the usual case, has its own loops, two rows at a time (column_sums: their scratch).
 void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels,
                   std::vector<uint16_t>& column_sums) {
   labels.create(crop.rows / f, crop.cols / f, CV_8U);
