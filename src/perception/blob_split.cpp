@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "perception/small_morph.hpp"
 
@@ -157,12 +158,13 @@ std::vector<cv::Mat> GrowParts(const cv::Mat& blob, const cv::Mat& seeds, double
   return parts;
 }
 
-// RectFill, found without tracing the outline when the part is one run of pixels in each of a
-// band of rows, each run touching the one above (8-connected): then the part is one piece, the
-// hull of its outline is that of its runs' ends, and so is the rectangle (the fills agree to
-// 1e-9 on every such part of the kept clutter frames 16000-16039). Otherwise it is traced.
-double Fill(const cv::Mat& part, SplitBuffers& b) {
-  b.ends.clear();
+// The fill of a part that is one run of pixels in each of a band of rows, each run touching
+// the one above (8-connected), found without tracing its outline: the part is one piece, and
+// the hull of its outline, so its rectangle, is that of its runs' ends (the fills agree with
+// the traced ones to 1e-9 on every such part of the kept clutter frames 16000-16039). Nothing
+// for any other part. ends: scratch.
+std::optional<double> FillOfRuns(const cv::Mat& part, std::vector<cv::Point>& ends) {
+  ends.clear();
   int count = 0, prev_first = 0, prev_last = -2, last_row = -2;
   for (int y = 0; y < part.rows; ++y) {
     const uint8_t* m = part.ptr<uint8_t>(y);
@@ -189,13 +191,13 @@ double Fill(const cv::Mat& part, SplitBuffers& b) {
     // One run touching the row above's (8-connected), or the part is traced.
     if (n != last - first + 1 ||
         (last_row >= 0 && (last_row != y - 1 || first > prev_last + 1 || last < prev_first - 1)))
-      return RectFill(part, b.contours);
+      return std::nullopt;
     count += n;
-    b.ends.emplace_back(first, y), b.ends.emplace_back(last, y);
+    ends.emplace_back(first, y), ends.emplace_back(last, y);
     prev_first = first, prev_last = last, last_row = y;
   }
-  if (b.ends.empty()) return 0;
-  const cv::RotatedRect r = cv::minAreaRect(b.ends);
+  if (ends.empty()) return 0.0;
+  const cv::RotatedRect r = cv::minAreaRect(ends);
   return count / std::max(1.0, (r.size.width + 1.0) * (r.size.height + 1.0));
 }
 
@@ -203,6 +205,10 @@ double Fill(const cv::Mat& part, SplitBuffers& b) {
 
 double RectFill(const cv::Mat& part, std::vector<std::vector<cv::Point>>& contours,
                 cv::RotatedRect* rect) {
+  if (!rect) {
+    contours.resize(1);  // its first entry holds the runs' ends
+    if (const std::optional<double> fill = FillOfRuns(part, contours[0])) return *fill;
+  }
   cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   if (contours.empty()) return 0;
   size_t largest = 0;
@@ -341,7 +347,7 @@ std::vector<cv::Mat> CutAlongSeams(const cv::Mat& blob, const cv::Mat& bgr, doub
   cv::line(b.seeds, best_p, best_q, 0, 3);
   std::vector<cv::Mat> parts = GrowParts(blob, b.seeds, min_part_area, b);
   for (const cv::Mat& part : parts) {
-    if (Fill(part, b) < 0.7) return {};
+    if (RectFill(part, b.contours) < 0.7) return {};
   }
   return parts;
 }
@@ -366,7 +372,7 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
     if (b.contours[i].size() > b.contours[largest].size()) largest = i;
   }
   const std::vector<cv::Point> contour = b.contours[largest];
-  const double own_fill = Fill(blob, b);
+  const double own_fill = RectFill(blob, b.contours);
   if (own_fill >= 0.9 || contour.size() < 8) return {};
   std::vector<int> hull;
   cv::convexHull(contour, hull, false, false);
@@ -404,7 +410,7 @@ std::vector<cv::Mat> CutConcavities(const cv::Mat& blob, double min_part_area, S
   auto consider = [&](std::vector<cv::Mat> parts) {
     if (parts.size() < 2) return;
     double worst = 1;
-    for (const cv::Mat& p : parts) worst = std::min(worst, Fill(p, b));
+    for (const cv::Mat& p : parts) worst = std::min(worst, RectFill(p, b.contours));
     if (worst > best_score) best_score = worst, best = std::move(parts);
   };
   for (const cv::Vec4i& d : defects) {

@@ -13,7 +13,6 @@ struct SplitBuffers {
   cv::Mat lum, blackhat, core, dist, seeds, labels, part;
   std::vector<std::vector<cv::Point>> contours;
   std::vector<cv::Point3i> taken;  // (x, y, label) given to unlabelled pixels
-  std::vector<cv::Point> ends;     // the ends of a part's row runs
 };
 
 // blob: CV_8U 0/255 filled mask of one connected blob; bgr: the image patch under it (same
@@ -27,7 +26,9 @@ std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double m
 
 // The share of its rectangle a part fills: its pixels over the area of the minAreaRect of its
 // largest outline (pixel centres, so 1 px wider and longer), and that rectangle in rect when
-// given. 0 for an empty part.
+// given. 0 for an empty part. contours: scratch. Without rect, a part of one run per row is
+// measured from its runs' ends, not traced (the split's fills 32.7 -> 19.9 M instructions,
+// callgrind, clutter 16000-16009).
 double RectFill(const cv::Mat& part, std::vector<std::vector<cv::Point>>& contours,
                 cv::RotatedRect* rect = nullptr);
 

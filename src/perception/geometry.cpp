@@ -315,10 +315,8 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
   cv::Mat inner, outer;
   Erode(part, inner, RowKernel::Rect(5, 5));
   Dilate(part, outer, RowKernel::Rect(5, 5));
-  struct RingPixel {
-    float x, y, value;
-  };
-  std::vector<RingPixel> ring;
+  // Its pixels as arrays (positions and values), so that the loops over them vectorise.
+  std::vector<float> ring_x, ring_y, ring_value;
   for (int y = 0; y < part.rows; ++y) {
     const uint8_t* m = part.ptr<uint8_t>(y);
     const uint8_t* in = inner.ptr<uint8_t>(y);
@@ -328,10 +326,11 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
       if (!out[x] || in[x]) continue;
       float value = 0;
       if (m[x]) value = (!kSoft || core[ColourLut::Index(px[0], px[1], px[2])]) ? 1.0f : kSoft;
-      ring.push_back({float(x), float(y), value});
+      ring_x.push_back(float(x)), ring_y.push_back(float(y)), ring_value.push_back(value);
     }
   }
-  if (ring.size() < 12) return start;
+  const size_t count = ring_x.size();
+  if (count < 12) return start;
   // The parameters: centre (px, in the part), angle (rad), half sides (px).
   double p[5] = {start.center.x - part_origin.x, start.center.y - part_origin.y,
                  start.angle * M_PI / 180.0, 0.5 * start.size.width, 0.5 * start.size.height};
@@ -340,11 +339,9 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
   // by the five parameters. A pixel's signed distance is that of the hexagon's half-plane it
   // lies furthest outside: the rectangle's four sides (normals +-a, +-b) and the two sides
   // parallel to the sweep (support function of rectangle + segment).
-  std::vector<float> ring_x(ring.size()), ring_y(ring.size()), dist(ring.size());
-  std::vector<int> nearest(ring.size());
-  for (size_t k = 0; k < ring.size(); ++k) ring_x[k] = ring[k].x, ring_y[k] = ring[k].y;
-  std::vector<float> res(ring.size()), res_try(ring.size());
-  std::vector<Eigen::Matrix<float, 5, 1>> jac(ring.size()), jac_try(ring.size());
+  std::vector<float> dist(count), res(count), res_try(count);
+  std::vector<int> nearest(count);
+  std::vector<Eigen::Matrix<float, 5, 1>> jac(count), jac_try(count);
   auto residuals = [&](const double* q, std::vector<float>& out,
                        std::vector<Eigen::Matrix<float, 5, 1>>* jac_out) {
     const double ca = std::cos(q[2]), sa = std::sin(q[2]);
@@ -384,7 +381,6 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
     }
     // Plane by plane over all the pixels, so that the loop vectorises (the same arithmetic,
     // and the same first-found plane on a tie, as pixel by pixel).
-    const size_t count = ring.size();
     std::fill(dist.begin(), dist.end(), -1e9f);
     std::fill(nearest.begin(), nearest.end(), 0);
     const float* __restrict xs = ring_x.data();
@@ -404,10 +400,9 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
     }
     double e = 0;
     for (size_t k = 0; k < count; ++k) {
-      const RingPixel& r = ring[k];
       const float d = dist[k];
       const int active = nearest[k];
-      out[k] = std::clamp(-d, 0.0f, 1.0f) - r.value;
+      out[k] = std::clamp(-d, 0.0f, 1.0f) - ring_value[k];
       e += double(out[k]) * out[k];
       if (!jac_out) continue;
       Eigen::Matrix<float, 5, 1>& g = (*jac_out)[k];
@@ -417,8 +412,8 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
       }
       // r = -d inside the ramp: dr/dq = -dd/dq.
       const Plane& pl = planes[active];
-      g << pl.nx, pl.ny, -(pl.d_angle_x * r.x + pl.d_angle_y * r.y + pl.d_angle_c), -pl.d_half_l,
-          -pl.d_half_w;
+      g << pl.nx, pl.ny, -(pl.d_angle_x * xs[k] + pl.d_angle_y * ys[k] + pl.d_angle_c),
+          -pl.d_half_l, -pl.d_half_w;
     }
     return e;
   };
@@ -437,7 +432,7 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Mat& bgr, const cv::Re
     for (int iter = 0; iter < 12; ++iter) {
       Eigen::Matrix<double, 5, 5> jtj = Eigen::Matrix<double, 5, 5>::Zero();
       Eigen::Matrix<double, 5, 1> jtr = Eigen::Matrix<double, 5, 1>::Zero();
-      for (size_t k = 0; k < ring.size(); ++k) {
+      for (size_t k = 0; k < count; ++k) {
         if (jac[k].isZero()) continue;
         jtj.noalias() += (jac[k] * jac[k].transpose()).cast<double>();
         jtr.noalias() += (jac[k] * res[k]).cast<double>();
