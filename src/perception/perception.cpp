@@ -383,16 +383,21 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
   // whole split, as before: 2 bricks fewer matched in each mode on the kept clutter frames
   // 16000-21039, the same on unseen 24000-24079, and 4% more of Detect's instructions.)
   const double min_part = 0.5 * ctx.min_area_px;
+  auto fitted_whole = [&] {
+    const size_t n_bricks = r.bricks.size();
+    RefitAsCluster(ctx, colour, blob, box, *ctx.scale, ctx.config->family, n_bricks,
+                   r.rejected.size(), contours);
+    return r.bricks.size() > n_bricks;
+  };
   std::vector<cv::Mat> parts =
       perception::SplitBlob(blob, ctx.bgr(box), min_part, split, keep_split, 1);
+  // fit_tried: these parts are not an L or T, and the whole blob was not a fitted cluster.
   bool fit_tried = false;
   if (ctx.camera && parts.size() > 1 && !IsConnectedShape(parts, contours)) {
-    const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
-    RefitAsCluster(ctx, colour, blob, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
-                   contours);
-    if (r.bricks.size() > n_bricks) return;
+    if (fitted_whole()) return;
     fit_tried = true;
   }
+  const size_t first_level = parts.size();
   if (parts.size() > 1) {
     std::vector<cv::Mat> deeper;
     for (const cv::Mat& p : parts) {
@@ -402,18 +407,15 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
     parts = std::move(deeper);
   }
   // Bricks of a cluster share their yaw; parts meeting at right angles are one
-  // connected object (an L or T), reported whole and flagged not graspable.
-  if (parts.size() > 1 && IsConnectedShape(parts, contours)) {
+  // connected object (an L or T), reported whole and flagged not graspable. (Parts the first
+  // level's check passed and no deeper cut changed are not checked again.)
+  const bool checked = fit_tried && parts.size() == first_level;
+  if (parts.size() > 1 && !checked && IsConnectedShape(parts, contours)) {
     perception::AnalysePart(ctx, colour, blob, box, perception::PartKind::kConnected, contours);
     return;
   }
   // A blob whose first cut made an L or T but whose parts split deeper do not: fitted now.
-  if (ctx.camera && parts.size() > 1 && !fit_tried) {
-    const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
-    RefitAsCluster(ctx, colour, blob, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
-                   contours);
-    if (r.bricks.size() > n_bricks) return;
-  }
+  if (ctx.camera && parts.size() > 1 && !fit_tried && fitted_whole()) return;
   for (const cv::Mat& part : parts) {
     const size_t n_bricks = r.bricks.size(), n_rejected = r.rejected.size();
     perception::AnalysePart(
