@@ -315,6 +315,16 @@ constexpr float kSoft = 0.5f;
 // and angle with that member's sides. Moments and edge lines measure a small brick's axis with
 // a bias from the side faces and corners; the fit models both (lighting yaw p95 3.48 -> 1.95
 // deg, seeds 100-139; 33 us a brick on the bench).
+// The Levenberg-Marquardt step of the first N parameters, (J^T J + lambda (diag J^T J + 1e-3))
+// x = -J^T r, in fixed-size matrices: no allocation per try.
+template <int N>
+Eigen::Matrix<double, N, 1> DampedStep(const Eigen::Matrix<double, 5, 5>& jtj,
+                                       const Eigen::Matrix<double, 5, 1>& jtr, double lambda) {
+  Eigen::Matrix<double, N, N> m = jtj.topLeftCorner<N, N>();
+  m.diagonal() += lambda * (jtj.diagonal().template head<N>().array() + 1e-3).matrix();
+  return m.ldlt().solve(-jtr.head<N>());
+}
+
 cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::Mat& bgr,
                            const cv::Rect& box, const uint8_t* core, const cv::Point2f& part_origin,
                            const cv::RotatedRect& start, const cv::Point2f& sweep,
@@ -389,24 +399,36 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
                        0.0f,      float(dc), float(-std::abs(ma)), float(-std::abs(mb))};
       }
     }
-    // Plane by plane over all the pixels, so that the loop vectorises (the same arithmetic,
-    // and the same first-found plane on a tie, as pixel by pixel).
-    std::fill(dist.begin(), dist.end(), -1e9f);
-    std::fill(nearest.begin(), nearest.end(), 0);
+    // Pixel by pixel over all the planes in one pass, the planes unrolled (n is 4 or 6), so
+    // that the loop over the pixels vectorises: the same arithmetic, and the same first-found
+    // plane on a tie, as plane by plane over all the pixels, which loaded and stored each
+    // pixel's distance n times (callgrind, clutter 16000-16009: -1.5% of Detect).
     const float* __restrict xs = ring_x.data();
     const float* __restrict ys = ring_y.data();
     float* __restrict ds = dist.data();
     int* __restrict is = nearest.data();
-    for (int i = 0; i < n; ++i) {
-      const float nx = planes[i].nx, ny = planes[i].ny, off = planes[i].off;
+    auto furthest = [&]<int N>() {
+      float nx[N], ny[N], off[N];
+      for (int i = 0; i < N; ++i)
+        nx[i] = planes[i].nx, ny[i] = planes[i].ny, off[i] = planes[i].off;
       for (size_t k = 0; k < count; ++k) {
-        // Selected through a mask: GCC 12 vectorises bit operations, not a float select.
-        const float di = nx * xs[k] + ny * ys[k] - off, before = ds[k];
-        const int32_t further = -int32_t(di > before);
-        ds[k] = std::bit_cast<float>((std::bit_cast<int32_t>(di) & further) |
-                                     (std::bit_cast<int32_t>(before) & ~further));
-        is[k] = (i & further) | (is[k] & ~further);
+        float d = -1e9f;
+        int32_t index = 0;
+        for (int i = 0; i < N; ++i) {
+          // Selected through a mask: GCC 12 vectorises bit operations, not a float select.
+          const float di = nx[i] * xs[k] + ny[i] * ys[k] - off[i];
+          const int32_t further = -int32_t(di > d);
+          d = std::bit_cast<float>((std::bit_cast<int32_t>(di) & further) |
+                                   (std::bit_cast<int32_t>(d) & ~further));
+          index = (i & further) | (index & ~further);
+        }
+        ds[k] = d, is[k] = index;
       }
+    };
+    if (n == 6) {
+      furthest.template operator()<6>();
+    } else {
+      furthest.template operator()<4>();
     }
     double e = 0;
     for (size_t k = 0; k < count; ++k) {
@@ -449,9 +471,12 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
       }
       bool improved = false, converged = false;
       for (int tries = 0; tries < 4 && !improved; ++tries) {
-        Eigen::MatrixXd m = jtj.topLeftCorner(n_free, n_free);
-        m.diagonal() += lambda * (jtj.diagonal().head(n_free).array() + 1e-3).matrix();
-        const Eigen::VectorXd step = m.ldlt().solve(-jtr.head(n_free));
+        Eigen::Matrix<double, 5, 1> step = Eigen::Matrix<double, 5, 1>::Zero();
+        if (n_free == 5) {
+          step = DampedStep<5>(jtj, jtr, lambda);
+        } else {
+          step.head<3>() = DampedStep<3>(jtj, jtr, lambda);
+        }
         double q[5];
         std::copy(p, p + 5, q);
         for (int j = 0; j < n_free; ++j) q[j] += step[j];
