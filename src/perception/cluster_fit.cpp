@@ -16,6 +16,9 @@ constexpr int kMaxBricks = 3;        // clusters of up to three bricks
 constexpr double kAccept = 0.12;     // largest unexplained share of the blob's area
 constexpr double kAmbiguous = 0.02;  // another fit this close (share of the area): ambiguous
 constexpr double kPerBrick = 0.03;   // cost of one more brick, share of the blob's area
+// A fit that would be accepted with another fit this much further off than kAmbiguous asks
+// is clear: the searches left (the pad of side faces, the other turns) are not made.
+constexpr double kClear = 0.02;
 
 struct Placed {
   cv::Rect r;          // in the rotated canvas
@@ -108,12 +111,22 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   cv::Mat first_sum, sum;
   std::vector<Candidate> candidates;
   std::vector<double> kept_costs;  // the kBeam cheapest candidates' costs, ascending
+  // Whether the best fit so far is accepted (see the end), with another fit at least margin
+  // further off than kAmbiguous asks.
+  auto accepted = [&](double margin) {
+    return best.size() >= 2 && best_cost - kPerBrick * best.size() <= kAccept &&
+           best_cost <= best_single - 0.05 && other_cost >= best_cost + kAmbiguous + margin;
+  };
   // Bricks of a cluster share their yaw, and the sides of the blob's outline run along it; the
   // rectangle of a staircase of them is turned from it. So the fit is tried at the yaw of the
   // outline's edges and a degree either side of it. Against five turns of the rectangle,
   // 2.5 deg apart, on the kept clutter frames (seeds 16000-21039): recall 0.911 -> 0.926 from
   // colour and 0.907 -> 0.923 with depth, precision no lower, the mean of the six sets' yaw
   // p95 2.80 -> 2.31 and 2.59 -> 2.33 deg; and three searches instead of five.
+  // The turns either side, and the pad below, are searched only while no clear fit is found
+  // (kClear). Against searching them always, on the same frames: matched bricks 2216 -> 2217
+  // from colour and 2207 -> 2210 with depth, false detections 32 -> 33 and 31 -> 31, the mean
+  // yaw p95 2.36 -> 2.30 and 2.33 -> 2.29 deg; Detect 9% fewer instructions (callgrind).
   const double edge_turn = std::remainder(EdgeYawDeg(contours[largest]) - rect.angle, 90.0);
   for (const double turn_deg : {edge_turn, edge_turn - 1.0, edge_turn + 1.0}) {
     // The canvas: the part turned by the trial yaw, so that its bricks' sides run along the
@@ -141,6 +154,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     // without it, recall, precision and pose errors were the same on dev seeds 100-139 and on
     // 16000-20039, and clutter 21000-21039 matched 3 bricks more: it is not searched.
     for (int pad = 0; pad <= 1; ++pad) {
+      if (pad == 1 && accepted(kClear)) continue;
       for (int along = 0; along < 2; ++along) {
         // Brick sides in pixels: the top face plus the side faces seen (pad).
         std::vector<cv::Size> sizes;
@@ -237,13 +251,11 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         }
       }
     }
+    if (accepted(kClear)) break;
   }
   // Ambiguous (another decomposition explains the blob about as well: bricks of other sizes or
   // in another order): no fit; the blob stays one of touching bricks.
-  if (best.size() < 2 || best_cost - kPerBrick * best.size() > kAccept ||
-      best_cost > best_single - 0.05 || other_cost < best_cost + kAmbiguous) {
-    return {};
-  }
+  if (!accepted(0.0)) return {};
   const cv::Mat turn = best_turn;
   // Each part pixel goes to the rectangle it lies in, or the nearest one (side faces, edges).
   std::vector<FittedBrick> out(best.size());
