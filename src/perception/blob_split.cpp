@@ -444,7 +444,7 @@ void SplitRecursively(const cv::Mat& blob, const cv::Mat& bgr, double min_part_a
                       std::vector<cv::Mat>& out) {
   std::vector<cv::Mat> parts;
   // A seam is a line a few pixels wide: only blobs tens of pixels across can show one.
-  const bool seams_visible = std::min(blob.rows, blob.cols) >= 40;
+  const bool seams_visible = !bgr.empty() && std::min(blob.rows, blob.cols) >= 40;
   if (depth < levels) {
     if (seams_visible) parts = CutAlongSeams(blob, bgr, min_part_area, b);
     if (parts.empty()) parts = CutConcavities(blob, min_part_area, b);

@@ -16,9 +16,10 @@ struct SplitBuffers {
 };
 
 // blob: CV_8U 0/255 filled mask of one connected blob; bgr: the image patch under it (same
-// size). Returns the part masks (CV_8U 0/255), one per marker, or just the blob when it has
-// a single marker. min_part_area: smallest part kept, pixels. keep_split, when given, is asked
-// about every split (the blob and its parts) and a split it refuses is not made.
+// size), where seams between bricks are sought, or empty to seek none. Returns the part masks
+// (CV_8U 0/255), one per marker, or just the blob when it has a single marker. min_part_area:
+// smallest part kept, pixels. keep_split, when given, is asked about every split (the blob and its
+// parts) and a split it refuses is not made.
 using SplitCheck = std::function<bool(const cv::Mat& blob, const std::vector<cv::Mat>& parts)>;
 std::vector<cv::Mat> SplitBlob(const cv::Mat& blob, const cv::Mat& bgr, double min_part_area,
                                SplitBuffers& buffers, const SplitCheck& keep_split = nullptr,

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 
+#include "brickkit/brick_family.hpp"
 #include "brickkit/errors.hpp"
 #include "perception/blob_split.hpp"
 #include "perception/cluster_fit.hpp"
@@ -42,6 +43,15 @@ namespace {
 // A blob at least this full of its rectangle is measured whole as a row of bricks (see
 // AnalysePart's DecomposeRow, which takes rows from fill 0.85).
 constexpr double kRowFill = 0.85;
+
+// With a camera, seams between touching bricks are sought only where a stud pitch spans this
+// many pixels or more. Below it the seam filter's kernel (5 px or more) spans a stud, and rows
+// of stud rims line up into dark lines as long as a seam: on the kept clutter frames
+// 16000-21039 (5.3 px a pitch) the search cut 9 of the 1596 blobs it looked at, and the one
+// cut that was kept was wrong (19039: a 2x4 and a 1x4 side by side, read with their places
+// swapped); on lighting 16000-21039 it cut 28 of 270, none kept. It was 4% of Detect's
+// instructions there. Pixel mode (the photos) always looks.
+constexpr double kSeamPitchPx = 10;
 
 // Below this in every channel a pixel's colour-table cell (8 levels wide) spans more than an
 // eighth of its value, and its hue is not told reliably.
@@ -398,8 +408,9 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
                    r.rejected.size(), contours);
     return r.bricks.size() > n_bricks;
   };
-  std::vector<cv::Mat> parts =
-      perception::SplitBlob(blob, ctx.bgr(box), min_part, split, keep_split, 1);
+  const bool seams = !ctx.camera || ctx.scale->px_per_m * kStudPitch >= kSeamPitchPx;
+  const cv::Mat under = seams ? ctx.bgr(box) : cv::Mat();
+  std::vector<cv::Mat> parts = perception::SplitBlob(blob, under, min_part, split, keep_split, 1);
   // fit_tried: these parts are not an L or T, and the whole blob was not a fitted cluster.
   bool fit_tried = false;
   if (ctx.camera && parts.size() > 1 && !IsConnectedShape(parts, contours)) {
@@ -410,7 +421,7 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
   if (parts.size() > 1) {
     std::vector<cv::Mat> deeper;
     for (const cv::Mat& p : parts) {
-      for (cv::Mat& q : perception::SplitBlob(p, ctx.bgr(box), min_part, split, keep_split, 4))
+      for (cv::Mat& q : perception::SplitBlob(p, under, min_part, split, keep_split, 4))
         deeper.push_back(std::move(q));
     }
     parts = std::move(deeper);
