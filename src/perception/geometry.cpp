@@ -329,12 +329,15 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
                            const cv::Rect& box, const uint8_t* core, const cv::Point2f& part_origin,
                            const cv::RotatedRect& start, const cv::Point2f& sweep,
                            const std::vector<cv::Size2f>& sides_px) {
-  // Only pixels near the outline can change their predicted coverage as the fit moves (by a
-  // pixel or two): the ring 2 px either side of the part's edge.
-  const cv::Rect r = AroundPart(own, 3, part.size());
+  // Only pixels near the outline can change their predicted coverage as the fit moves from a
+  // start as close as SoftRect's: the ring 1 px either side of the part's edge. Against 2 px
+  // either side, on the kept frames 16000-21039: clutter matched 2217 -> 2218 (colour) and
+  // 2210 -> 2212 (depth), false 33 -> 32 and 31 -> 30, the mean yaw p95 2.30 -> 2.22 and
+  // 2.29 -> 2.19 deg; lighting's 1.79 -> 1.75 deg; Detect 5% fewer instructions.
+  const cv::Rect r = AroundPart(own, 2, part.size());
   cv::Mat inner, outer;
-  Erode(part(r), inner, RowKernel::Rect(5, 5));
-  Dilate(part(r), outer, RowKernel::Rect(5, 5));
+  Erode(part(r), inner, RowKernel::Rect(3, 3));
+  Dilate(part(r), outer, RowKernel::Rect(3, 3));
   // Its pixels as arrays (positions and values), so that the loops over them vectorise.
   std::vector<float> ring_x, ring_y, ring_value;
   for (int y = r.y; y < r.y + r.height; ++y) {
