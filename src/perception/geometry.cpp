@@ -499,23 +499,33 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
       if (!improved || converged) break;
     }
   };
-  solve(true);
-  // A top face within 15% of a family member's is that member's: its sides are known, and
-  // fitting only the centre and the angle measures the angle better (yaw p95 on 2x3 bricks).
-  if (!sides_px.empty()) {
+  // A top face within tolerance of a family member's is that member's: its sides are known,
+  // and fitting only the centre and the angle measures the angle better (yaw p95 on 2x3
+  // bricks). Returns whether the sides were set to a member's.
+  auto snap_to_member = [&](double tolerance) {
     const double l = 2 * std::max(p[3], p[4]), w = 2 * std::min(p[3], p[4]);
     const cv::Size2f* nearest = nullptr;
-    double nearest_err = 0.15;
+    double nearest_err = tolerance;
     for (const cv::Size2f& s : sides_px) {
       const double e = std::max(std::abs(l - s.width) / s.width, std::abs(w - s.height) / s.height);
       if (e < nearest_err) nearest_err = e, nearest = &s;
     }
-    if (nearest) {
-      const bool first_long = p[3] >= p[4];
-      p[3] = 0.5 * (first_long ? nearest->width : nearest->height);
-      p[4] = 0.5 * (first_long ? nearest->height : nearest->width);
-      solve(false);
-    }
+    if (!nearest) return false;
+    const bool first_long = p[3] >= p[4];
+    p[3] = 0.5 * (first_long ? nearest->width : nearest->height);
+    p[4] = 0.5 * (first_long ? nearest->height : nearest->width);
+    return true;
+  };
+  // A start within 10% of a member is snapped at once; otherwise the sides are fitted too
+  // first, and snapped within 15%. Against fitting the sides first always, on the kept frames
+  // 16000-21039: clutter matched 2218 -> 2219 and false 32 -> 31 from colour, equal with
+  // depth, mean yaw p95 2.22 -> 2.23 and 2.19 -> 2.15 deg; lighting's 1.75 -> 1.70 deg; Detect
+  // 4% fewer instructions.
+  if (!sides_px.empty() && snap_to_member(0.10)) {
+    solve(false);
+  } else {
+    solve(true);
+    if (!sides_px.empty() && snap_to_member(0.15)) solve(false);
   }
   // Back to the blob's rectangle (top face and side faces) as the caller measures it.
   const double ca = std::cos(p[2]), sa = std::sin(p[2]);
