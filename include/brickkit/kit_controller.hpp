@@ -64,7 +64,12 @@ class KitController {
   // yet to find out: true, side by side (push one half along); false, end to end (push one end
   // across); nullopt, it can only be itself. *push_yaw: the axis to push by (a square blob is
   // pushed along one axis, then along the other).
-  std::optional<bool> PairProbe(const Brick& b, double* push_yaw) const;
+  // known_pair: set when a push here showed this blob to be two bricks, it looks whole again
+  // and has been pushed twice: it is not to be picked as one.
+  std::optional<bool> PairProbe(const Brick& b, double* push_yaw, bool* known_pair) const;
+  // After a perception: whether each push not yet judged held together (a brick of its
+  // colour and size is seen where it went, or where it was).
+  void JudgePushes(const DetectionResult& seen);
   // How often the blob at `xy` has been pushed, following it where it went.
   int TimesPushed(const Eigen::Vector2d& xy) const;
   // Whether push i was of the blob now at `xy` (pushed there, or moved whole to there).
@@ -128,6 +133,8 @@ class KitController {
   std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
   std::vector<std::string> pushed_size_;    // the size it was seen as
   std::vector<bool> pushed_along_;          // pushed along (side by side) or across (end to end)
+  std::vector<std::string> pushed_colour_;  // its colour
+  std::vector<int> pushed_held_;            // 1 held together, 0 came apart, -1 not judged yet
   std::vector<int> push_count_;             // how often that blob had been pushed, this one too
   Frame last_frame_;
   int frame_index_ = 0;

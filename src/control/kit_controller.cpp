@@ -347,8 +347,10 @@ bool KitController::SetAside(const DetectionResult& seen, const Order& need, boo
   return false;
 }
 
-std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw) const {
+std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw,
+                                             bool* known_pair) const {
   *push_yaw = b.yaw;
+  *known_pair = false;
   const std::optional<bool> pair = MayBeAPair(b, cell_.stock);
   if (!pair) return std::nullopt;
   // A square blob's axes are the image's guess (a square looks the same turned by 90 deg): two
@@ -362,13 +364,35 @@ std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw) c
   }
   // Probed here as this size and it held together: one brick. Seen as another size since (a
   // 2x2 pushed against a 1x2 now looks like a 2x3; regression 14033 took both as one), it is
-  // probed again, up to twice in all.
+  // probed again, up to twice in all. Probed here as this size and it came apart, it is two
+  // bricks pushed back together (regression 17119: a 2x3 came apart into a 1x2 and a 2x2, the
+  // 2x2's probe shoved it back against the 1x2, and the "2x3" was picked, both bricks with it):
+  // probed again, and after two pushes not picked as one.
   const Eigen::Vector2d xy = b.centre_B.head<2>();
+  bool came_apart = false;
   for (size_t i = 0; i < pushed_.size(); ++i)
     if (((pushed_[i] - xy).norm() < 0.045 || (pushed_to_[i] - xy).norm() < 0.045) &&
-        pushed_size_[i] == b.size)
-      return std::nullopt;
-  return TimesPushed(xy) < 2 ? pair : std::nullopt;
+        pushed_size_[i] == b.size && pushed_colour_[i] == b.colour) {
+      if (pushed_held_[i] != 0) return std::nullopt;
+      came_apart = true;
+    }
+  if (TimesPushed(xy) < 2) return pair;
+  *known_pair = came_apart;
+  return std::nullopt;
+}
+
+void KitController::JudgePushes(const DetectionResult& seen) {
+  for (size_t i = 0; i < pushed_.size(); ++i) {
+    if (pushed_held_[i] >= 0) continue;
+    bool held = false;
+    for (const Brick& b : seen.bricks) {
+      if (!b.has_pose || b.colour != pushed_colour_[i] || b.size != pushed_size_[i]) continue;
+      const Eigen::Vector2d xy = b.centre_B.head<2>();
+      held =
+          held || (xy - pushed_to_[i]).norm() < kSameBlob || (xy - pushed_[i]).norm() < kSameBlob;
+    }
+    pushed_held_[i] = held ? 1 : 0;
+  }
 }
 
 int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
@@ -508,6 +532,8 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
         pushed_to_.push_back(to);
         pushed_size_.push_back(b.size);
         pushed_along_.push_back(along);
+        pushed_colour_.push_back(b.colour);
+        pushed_held_.push_back(-1);
         ++report->pushes;
         if (progress_ != nullptr) {
           std::ostringstream line;
@@ -805,6 +831,8 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   pushed_to_.clear();
   pushed_size_.clear();
   pushed_along_.clear();
+  pushed_colour_.clear();
+  pushed_held_.clear();
   push_count_.clear();
   over_bin_q_.reset();
   progress_ = options.progress;
@@ -1123,6 +1151,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       auto phase_start = Clock::now();
       const DetectionResult seen = Perceive(options, "perceive");
       pick.phases_s["perceive"] = Since(phase_start);
+      JudgePushes(seen);
 
       // A person in the cell: a protective stop until the way is clear.
       bool stopped = false;
@@ -1200,7 +1229,17 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       // end to end like a 2x6. Push one half first; one brick moves whole (and is then known
       // to be one), a pair comes apart.
       double push_yaw = 0;
-      if (const auto along = PairProbe(target->brick, &push_yaw)) {
+      bool known_pair = false;
+      const auto along = PairProbe(target->brick, &push_yaw, &known_pair);
+      if (known_pair) {
+        const Eigen::Vector2d xy = target->brick.centre_B.head<2>();
+        report.warnings.push_back("the " + target->brick.colour + " " + target->brick.size +
+                                  " came apart when pushed and looks whole again: two bricks, "
+                                  "not picked as one");
+        given_up.push_back(xy);
+        continue;
+      }
+      if (along) {
         Brick pushed = target->brick;
         pushed.yaw = push_yaw;
         if (PushBlob(pushed, *along, options.cobot,

@@ -417,6 +417,18 @@ TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
   ExpectRightKitLeavingOut(17119, {{"red", 1}, {"blue", 2}}, "in the bin is not bricks");
 }
 
+// Regression seed 17119: a blue 2x3 pushed to probe it came apart into a 1x2 and a 2x2; the
+// 2x2's own probe shoved it back against the 1x2, and the "2x3" it looked like again was
+// picked, both bricks with it (a wrong kit, and the bin's count could not tell: its floor read
+// blue there). Two bricks pushed back together are not picked as one.
+TEST(Kitting, TwoBricksPushedBackTogetherAreNotPickedAsOne) {
+  const Order order = {{"red", 1}, {"blue", 2}};
+  const KitRun r = Kit("regression", 17119, order);
+  EXPECT_TRUE(Warned(r.report, "came apart when pushed and looks whole again"))
+      << "the scene no longer shows it: this test needs another seed";
+  ExpectRightKit(r, order);
+}
+
 // Regression seed 19090: under a blue-tinted light, the shadows the walls cast on the bin's
 // floor and the walls' faces show 25 specks of "blue". Each was taken for a piece of a fallen
 // brick, and the count read 7 blue for 1. Depth puts them on the bin's floor and walls, so
