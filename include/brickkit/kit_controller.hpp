@@ -67,8 +67,8 @@ class KitController {
   // known_pair: set when a push here showed this blob to be two bricks, it looks whole again
   // and has been pushed twice: it is not to be picked as one.
   std::optional<bool> PairProbe(const Brick& b, double* push_yaw, bool* known_pair) const;
-  // After a perception: whether each push not yet judged held together (a brick of its
-  // colour and size is seen where it went, or where it was).
+  // After a perception: whether each push not yet judged came apart (bricks of its colour with
+  // a gap between are seen where it was or went) or held together (one of its size is).
   void JudgePushes(const DetectionResult& seen);
   // How often the blob at `xy` has been pushed, following it where it went.
   int TimesPushed(const Eigen::Vector2d& xy) const;

@@ -381,17 +381,52 @@ std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw,
   return std::nullopt;
 }
 
+namespace {
+
+// The gap between two bricks' top faces along the line between their centres (negative when
+// they overlap), m: the centres' distance less each face's half extent along that line.
+double GapBetween(const Brick& a, const Brick& b) {
+  const Eigen::Vector2d d = (b.centre_B - a.centre_B).head<2>();
+  const double n = d.norm();
+  if (n < 1e-9) return -1;
+  const Eigen::Vector2d u = d / n;
+  auto half_extent = [&](const Brick& k) {
+    const Eigen::Vector2d axis(std::cos(k.yaw), std::sin(k.yaw));
+    return 0.5 * (std::abs(u.dot(axis)) * k.length +
+                  std::abs(u.x() * axis.y() - u.y() * axis.x()) * k.width);
+  };
+  return n - half_extent(a) - half_extent(b);
+}
+
+}  // namespace
+
 void KitController::JudgePushes(const DetectionResult& seen) {
+  // Came apart: two bricks of its colour where it was or went, with a gap between (pieces of
+  // one brick that perception tiles touch: a 2x3 moved whole and read as a 2x2 and a 1x2).
+  // Held: one of its size there. Neither (the arm hides the place, or it slid further):
+  // judged at a later look.
+  constexpr double kApart = 0.003;  // m
   for (size_t i = 0; i < pushed_.size(); ++i) {
     if (pushed_held_[i] >= 0) continue;
-    bool held = false;
+    std::vector<const Brick*> near;
+    bool same_size = false;
     for (const Brick& b : seen.bricks) {
-      if (!b.has_pose || b.colour != pushed_colour_[i] || b.size != pushed_size_[i]) continue;
+      if (!b.has_pose || b.colour != pushed_colour_[i]) continue;
       const Eigen::Vector2d xy = b.centre_B.head<2>();
-      held =
-          held || (xy - pushed_to_[i]).norm() < kSameBlob || (xy - pushed_[i]).norm() < kSameBlob;
+      if ((xy - pushed_to_[i]).norm() >= kSameBlob && (xy - pushed_[i]).norm() >= kSameBlob)
+        continue;
+      near.push_back(&b);
+      same_size = same_size || b.size == pushed_size_[i];
     }
-    pushed_held_[i] = held ? 1 : 0;
+    bool apart = false;
+    for (size_t a = 0; a < near.size(); ++a)
+      for (size_t b = a + 1; b < near.size(); ++b)
+        apart = apart || GapBetween(*near[a], *near[b]) >= kApart;
+    if (apart) {
+      pushed_held_[i] = 0;
+    } else if (same_size) {
+      pushed_held_[i] = 1;
+    }
   }
 }
 
