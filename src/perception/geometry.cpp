@@ -306,15 +306,6 @@ double EdgeAxisDeg(const std::vector<cv::Point>& contour, const cv::RotatedRect&
 // 2.03 -> 1.95 deg; 0.7 measured as 0).
 constexpr float kSoft = 0.5f;
 
-// Refines a brick's rectangle (image pixels; part's pixels at part_origin in bgr) by fitting
-// its outline to the part. The blob is the top face and the side faces turned to the camera:
-// the top face swept towards the nadir's image by sweep (px), a hexagon. A pixel's predicted
-// coverage is its signed distance to that hexagon, clamped to [0, 1]; Levenberg-Marquardt
-// finds the centre, angle and sides that minimise the squared coverage error, then, when the
-// sides are within 15% of a family member's (sides_px: top faces, long side first), the centre
-// and angle with that member's sides. Moments and edge lines measure a small brick's axis with
-// a bias from the side faces and corners; the fit models both (lighting yaw p95 3.48 -> 1.95
-// deg, seeds 100-139; 33 us a brick on the bench).
 // The Levenberg-Marquardt step of the first N parameters, (J^T J + lambda (diag J^T J + 1e-3))
 // x = -J^T r, in fixed-size matrices: no allocation per try.
 template <int N>
@@ -325,6 +316,15 @@ Eigen::Matrix<double, N, 1> DampedStep(const Eigen::Matrix<double, 5, 5>& jtj,
   return m.ldlt().solve(-jtr.head<N>());
 }
 
+// Refines a brick's rectangle (image pixels; part's pixels at part_origin in bgr) by fitting
+// its outline to the part. The blob is the top face and the side faces turned to the camera:
+// the top face swept towards the nadir's image by sweep (px), a hexagon. A pixel's predicted
+// coverage is its signed distance to that hexagon, clamped to [0, 1]; Levenberg-Marquardt
+// finds the centre, angle and sides that minimise the squared coverage error, then, when the
+// sides are within 15% of a family member's (sides_px: top faces, long side first), the centre
+// and angle with that member's sides (a start within 10% of one goes to that fit at once). Moments
+// and edge lines measure a small brick's axis with a bias from the side faces and corners; the fit
+// models both (lighting yaw p95 3.48 -> 1.95 deg, seeds 100-139; 33 us a brick on the bench).
 cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::Mat& bgr,
                            const cv::Rect& box, const uint8_t* core, const cv::Point2f& part_origin,
                            const cv::RotatedRect& start, const cv::Point2f& sweep,
