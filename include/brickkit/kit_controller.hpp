@@ -67,8 +67,9 @@ class KitController {
   // known_pair: set when a push here showed this blob to be two bricks, it looks whole again
   // and has been pushed twice: it is not to be picked as one.
   std::optional<bool> PairProbe(const Brick& b, double* push_yaw, bool* known_pair) const;
-  // After a perception: whether each push not yet judged came apart (bricks of its colour with
-  // a gap between are seen where it was or went) or held together (one of its size is).
+  // After a perception: whether each push not yet judged held together (one of its size is
+  // seen where it was or went) or came apart (none is, but bricks of its colour with a gap
+  // between are).
   void JudgePushes(const DetectionResult& seen);
   // How often the blob at `xy` has been pushed, following it where it went.
   int TimesPushed(const Eigen::Vector2d& xy) const;

@@ -401,10 +401,10 @@ double GapBetween(const Brick& a, const Brick& b) {
 }  // namespace
 
 void KitController::JudgePushes(const DetectionResult& seen) {
-  // Came apart: two bricks of its colour where it was or went, with a gap between (pieces of
-  // one brick that perception tiles touch: a 2x3 moved whole and read as a 2x2 and a 1x2).
-  // Held: one of its size there. Neither (the arm hides the place, or it slid further):
-  // judged at a later look.
+  // Held: one of its size where it was or went (beside it there may be a neighbour: regression
+  // 19085). Came apart: none of its size, but two bricks of its colour there with a gap between
+  // (pieces of one brick that perception tiles touch: a 2x3 moved whole and read as a 2x2 and
+  // a 1x2). Neither (the arm hides the place, or it slid further): judged at a later look.
   constexpr double kApart = 0.003;  // m
   for (size_t i = 0; i < pushed_.size(); ++i) {
     if (pushed_held_[i] >= 0) continue;
@@ -422,10 +422,10 @@ void KitController::JudgePushes(const DetectionResult& seen) {
     for (size_t a = 0; a < near.size(); ++a)
       for (size_t b = a + 1; b < near.size(); ++b)
         apart = apart || GapBetween(*near[a], *near[b]) >= kApart;
-    if (apart) {
-      pushed_held_[i] = 0;
-    } else if (same_size) {
+    if (same_size) {
       pushed_held_[i] = 1;
+    } else if (apart) {
+      pushed_held_[i] = 0;
     }
   }
 }
