@@ -889,7 +889,6 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   double idle_since = now();
   int attempts_here = 0;
   Eigen::Vector2d last_target(1e9, 1e9);
-  int placed = 0;
   // Bin slots taken: one per brick let go, and one per brick dropped on its way there (it may
   // lie in the slot it was carried to: regression 22068 let the next brick go on top of a
   // fallen 2x2, which then showed as two pieces and was counted twice).
@@ -1082,7 +1081,6 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     }
     // Accounted for as soon as it is let go: a lost link on the way up must not lose it.
     released_.push_back(LetGo(target, motion.bin_B.head<2>()));
-    ++placed;
     ++slots_used;
     ++pending[b.colour];
     ++released[b.colour];
@@ -1168,16 +1166,20 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
           go_home();
           home_needed = false;
         }
-        const int released = placed;
+        // Let go over the bin, and seen to fall into it: a fallen brick the count found mid-run
+        // can lie where the camera at home hardly sees it (regression 22008 with a drop: a 1x2
+        // beside a 2x2 showed as a 6 px speck, and a third red was added for the "missing" one).
+        int let_go = 0;
+        for (const auto& [c, n] : released) let_go += n;
         verify_bin(true);
         if (remaining().empty()) break;
         int seen_in_bin = 0;
         for (const auto& [c, n] : in_bin) seen_in_bin += n;
-        if (seen_in_bin < released) {
+        if (seen_in_bin < let_go) {
           // Either a brick bounced out or the bin's count is wrong; adding more could over-fill
           // the kit, so stop and say so.
           report.stop_reason = "the bin shows " + std::to_string(seen_in_bin) + " bricks after " +
-                               std::to_string(released) + " were released";
+                               std::to_string(let_go) + " were released";
           break;
         }
         continue;

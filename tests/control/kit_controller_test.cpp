@@ -409,6 +409,22 @@ TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
   ExpectRightKitLeavingOut(17119, {{"red", 1}, {"blue", 2}}, "in the bin is not bricks");
 }
 
+// Regression seed 22008 with a drop: the first red, a 1x2, fell into the bin and was counted
+// there; at home the camera saw only a 6 px speck of it beside the red 2x2 let go later, and a
+// third red was added for the "missing" one (the bin held 3 for 2). A brick seen to fall in
+// counts as let go: the count short of what went in stops the run, and says so.
+TEST(Kitting, ABrickSeenToFallInIsNotReplacedWhenTheBinHidesIt) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Trial("regression", 22008, order, "drop");
+  ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
+      << "the dropped brick no longer falls into the bin: pick another case";
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_FALSE(r.report.fulfilled);
+  EXPECT_NE(r.report.stop_reason.find("the bin shows 3 bricks after 4 were released"),
+            std::string::npos)
+      << r.report.stop_reason;
+}
+
 // Regression seed 17119: a blue 2x3 pushed to probe it came apart into a 1x2 and a 2x2; the
 // 2x2's own probe shoved it back against the 1x2, and the "2x3" it looked like again was
 // picked, both bricks with it (a wrong kit, and the bin's count could not tell: its floor read
