@@ -128,15 +128,19 @@ class KitController {
   // What the bin should show of `target`, let go at `slot`.
   Released LetGo(const Target& target, const Eigen::Vector2d& slot) const;
   std::vector<Released> released_;
-  int set_aside_ = 0;                       // bricks taken off others this run
-  std::optional<JointVector> over_bin_q_;   // the arm after its last release, over the bin
-  std::vector<Eigen::Vector2d> pushed_;     // where blobs were pushed this run
-  std::vector<Eigen::Vector2d> pushed_to_;  // about where each went if it moved whole
-  std::vector<std::string> pushed_size_;    // the size it was seen as
-  std::vector<bool> pushed_along_;          // pushed along (side by side) or across (end to end)
-  std::vector<std::string> pushed_colour_;  // its colour
-  std::vector<int> pushed_held_;            // 1 held together, 0 came apart, -1 not judged yet
-  std::vector<int> push_count_;             // how often that blob had been pushed, this one too
+  int set_aside_ = 0;                      // bricks taken off others this run
+  std::optional<JointVector> over_bin_q_;  // the arm after its last release, over the bin
+  // A blob pushed this run to probe it.
+  struct Push {
+    Eigen::Vector2d at;  // where it was pushed
+    Eigen::Vector2d to;  // about where it went if it moved whole
+    std::string size;    // the size it was seen as
+    std::string colour;
+    bool along = false;  // pushed along (side by side) or across (end to end)
+    int count = 1;       // how often that blob had been pushed, this one too
+    int held = -1;       // 1 held together, 0 came apart, -1 not judged yet
+  };
+  std::vector<Push> pushes_;
   Frame last_frame_;
   int frame_index_ = 0;
   bool cobot_ = false;

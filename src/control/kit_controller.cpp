@@ -370,10 +370,10 @@ std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw,
   // probed again, and after two pushes not picked as one.
   const Eigen::Vector2d xy = b.centre_B.head<2>();
   bool came_apart = false;
-  for (size_t i = 0; i < pushed_.size(); ++i)
-    if (((pushed_[i] - xy).norm() < 0.045 || (pushed_to_[i] - xy).norm() < 0.045) &&
-        pushed_size_[i] == b.size && pushed_colour_[i] == b.colour) {
-      if (pushed_held_[i] != 0) return std::nullopt;
+  for (const Push& p : pushes_)
+    if (((p.at - xy).norm() < 0.045 || (p.to - xy).norm() < 0.045) && p.size == b.size &&
+        p.colour == b.colour) {
+      if (p.held != 0) return std::nullopt;
       came_apart = true;
     }
   if (TimesPushed(xy) < 2) return pair;
@@ -406,26 +406,24 @@ void KitController::JudgePushes(const DetectionResult& seen) {
   // (pieces of one brick that perception tiles touch: a 2x3 moved whole and read as a 2x2 and
   // a 1x2). Neither (the arm hides the place, or it slid further): judged at a later look.
   constexpr double kApart = 0.003;  // m
-  for (size_t i = 0; i < pushed_.size(); ++i) {
-    if (pushed_held_[i] >= 0) continue;
+  for (size_t i = 0; i < pushes_.size(); ++i) {
+    Push& p = pushes_[i];
+    if (p.held >= 0) continue;
     std::vector<const Brick*> near;
     bool same_size = false;
     for (const Brick& b : seen.bricks) {
-      if (!b.has_pose || b.colour != pushed_colour_[i]) continue;
-      const Eigen::Vector2d xy = b.centre_B.head<2>();
-      if ((xy - pushed_to_[i]).norm() >= kSameBlob && (xy - pushed_[i]).norm() >= kSameBlob)
-        continue;
+      if (!b.has_pose || b.colour != p.colour || !PushedHere(i, b.centre_B.head<2>())) continue;
       near.push_back(&b);
-      same_size = same_size || b.size == pushed_size_[i];
+      same_size = same_size || b.size == p.size;
     }
     bool apart = false;
     for (size_t a = 0; a < near.size(); ++a)
       for (size_t b = a + 1; b < near.size(); ++b)
         apart = apart || GapBetween(*near[a], *near[b]) >= kApart;
     if (same_size) {
-      pushed_held_[i] = 1;
+      p.held = 1;
     } else if (apart) {
-      pushed_held_[i] = 0;
+      p.held = 0;
     }
   }
 }
@@ -434,28 +432,29 @@ int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
   // A blob that moved whole is found again near where it was pushed to: it carries the count
   // of that push (a blob shoved along the table is not pushed again and again).
   int times = 0;
-  for (size_t i = 0; i < pushed_.size(); ++i)
-    if (PushedHere(i, xy)) times = std::max(times, push_count_[i]);
+  for (size_t i = 0; i < pushes_.size(); ++i)
+    if (PushedHere(i, xy)) times = std::max(times, pushes_[i].count);
   return times;
 }
 
 bool KitController::PushedHere(size_t i, const Eigen::Vector2d& xy) const {
-  return (pushed_[i] - xy).norm() < kSameBlob || (pushed_to_[i] - xy).norm() < kSameBlob;
+  return (pushes_[i].at - xy).norm() < kSameBlob || (pushes_[i].to - xy).norm() < kSameBlob;
 }
 
 bool KitController::PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const {
   bool any = false;
-  for (size_t i = 0; i < pushed_.size(); ++i)
+  for (size_t i = 0; i < pushes_.size(); ++i)
     if (PushedHere(i, xy)) {
-      if (pushed_along_[i] == along) return false;
+      if (pushes_[i].along == along) return false;
       any = true;
     }
   return any;
 }
 
 std::vector<Eigen::Vector2d> KitController::Probed() const {
-  std::vector<Eigen::Vector2d> out = pushed_;
-  out.insert(out.end(), pushed_to_.begin(), pushed_to_.end());
+  std::vector<Eigen::Vector2d> out;
+  for (const Push& p : pushes_) out.push_back(p.at);
+  for (const Push& p : pushes_) out.push_back(p.to);
   return out;
 }
 
@@ -562,13 +561,7 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
         }
         // Where it was and, if it moved whole (stuck bricks), about where it is now, and which
         // way: a blob pushed twice is not pushed again that way wherever it went.
-        push_count_.push_back(TimesPushed(c) + 1);
-        pushed_.push_back(c);
-        pushed_to_.push_back(to);
-        pushed_size_.push_back(b.size);
-        pushed_along_.push_back(along);
-        pushed_colour_.push_back(b.colour);
-        pushed_held_.push_back(-1);
+        pushes_.push_back({c, to, b.size, b.colour, along, TimesPushed(c) + 1, -1});
         ++report->pushes;
         if (progress_ != nullptr) {
           std::ostringstream line;
@@ -862,13 +855,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   Report report;
   report.order = order;
   released_.clear();
-  pushed_.clear();
-  pushed_to_.clear();
-  pushed_size_.clear();
-  pushed_along_.clear();
-  pushed_colour_.clear();
-  pushed_held_.clear();
-  push_count_.clear();
+  pushes_.clear();
   over_bin_q_.reset();
   progress_ = options.progress;
   set_aside_ = 0;
