@@ -52,8 +52,10 @@ target_include_directories(brickkit_kinematics PUBLIC ${urdfdom_INCLUDE_DIRS})
 brickkit_module(motion DEPS brickkit_kinematics)
 brickkit_module(perception DEPS brickkit_core)
 # The colour table's build loops vectorise only when sqrt need not set errno (it is never given
-# a negative number there).
-set_source_files_properties(src/perception/colour_lut.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# a negative number there) and when floating-point exceptions are not watched (nothing reads
+# them), so that GCC may compute both sides of a select. Neither changes a result.
+set_source_files_properties(src/perception/colour_lut.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-fno-trapping-math")
 # ChArUco boards and camera calibration (OpenCV's aruco, from Debian's libopencv-contrib-dev).
 brickkit_module(calibration DEPS brickkit_kinematics opencv_aruco opencv_calib3d)
 brickkit_module(sim DEPS brickkit_motion brickkit_calibration mujoco::mujoco PkgConfig::OSMESA)

@@ -100,28 +100,55 @@ std::vector<FastClass> FastClasses(const std::vector<ColourClass>& classes,
 void ColourLut::Build(const std::vector<ColourClass>& classes,
                       const std::array<float, 3>& gains_rgb) {
   const size_t hash = HashClasses(classes);
-  if (!table_.empty() && gains_rgb == gains_ && hash == classes_hash_) return;
-  table_.assign(size_t{1} << (3 * kBits), 0);
-  opponent_.assign(size_t{1} << (3 * kBits), 0);
-  core_.assign(size_t{1} << (3 * kBits), 0);
-  const double step = 256.0 / kLevels;
-  const std::vector<FastClass> fast = FastClasses(classes, RefHues(classes));
-  const double cos_deep = std::cos(kDeepChromaDeg * M_PI / 180.0);
-  // The centre of each quantisation level, scaled to [0, 1] and white-balanced per channel.
-  // Clipped like a sensor: a blown-out highlight stays white after the gains.
-  std::array<std::array<double, kLevels>, 3> level{};  // r, g, b
-  for (int c = 0; c < 3; ++c) {
-    for (int q = 0; q < kLevels; ++q)
-      level[c][q] = std::min(1.0, (q + 0.5) * step / 255.0 * gains_rgb[c]);
+  ++calls_;
+  int oldest = 0;
+  for (int k = 0; k < kTables; ++k) {
+    Table& t = tables_[k];
+    if (t.last_used > 0 && t.gains == gains_rgb && t.classes_hash == hash) {
+      t.last_used = calls_;
+      current_ = k;
+      return;
+    }
+    if (t.last_used < tables_[oldest].last_used) oldest = k;
   }
+  Table& t = tables_[oldest];
+  Fill(t, classes, gains_rgb);
+  t.gains = gains_rgb;
+  t.classes_hash = hash;
+  t.last_used = calls_;
+  current_ = oldest;
+  ++builds_;
+}
+
+namespace {
+
+// x86-64: the rows are compiled for AVX2 too, and that version is chosen at load time where
+// the CPU has it: four cells an instruction, not two (0.12 ms a build against 0.21-0.24 ms,
+// 400 builds timed alone on this machine's EPYC). Not FMA: the same roundings, so the same
+// table (3000 builds of random gains compared equal with the SSE2 build).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define BRICKKIT_ROW_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BRICKKIT_ROW_CLONES
+#endif
+
+constexpr int kLevels = ColourLut::kLevels, kBits = ColourLut::kBits;
+using Levels = std::array<std::array<double, kLevels>, 3>;
+
+BRICKKIT_ROW_CLONES void FillRows(const Levels& level, const std::vector<FastClass>& fast,
+                                  double cos_deep, uint8_t* labels, uint8_t* cores,
+                                  uint8_t* opponents) {
   // One row of cells (qb, qg fixed, every qr) at a time, without branches or divisions, so
-  // that the compiler evaluates two cells per instruction: the build is redone whenever the
-  // light changes (0.42-0.58 ms cell by cell, 0.22 ms so, 200 builds timed alone). The
-  // tests of angles are made on their cosines times the vectors' lengths: cos_grey <= c is
+  // that the compiler evaluates two cells per instruction (four with AVX2): the build is
+  // redone whenever a new light comes (cell by cell it took 0.42-0.58 ms). The tests of angles
+  // are made on their cosines times the vectors' lengths: cos_grey <= c is
   // sum / sqrt(3) <= c * norm. The decisions are those of the cell-by-cell build: detections
   // compared equal on 320 rendered frames and the five photographs.
   std::array<double, kLevels> grey, norm, value, opponent, hx, hy, hue_len, best_dot;
-  std::array<int, kLevels> label, core;
+  // The winner so far: its number (a whole number; double keeps the loops' lanes) and the
+  // cosine of its core_min_chroma_deg.
+  std::array<double, kLevels> label, core_cos;
+  std::array<int32_t, kLevels> label_int, core_int, opponent_int;
   const double sqrt3_2 = std::sqrt(3.0) / 2.0, inv_sqrt3 = 1.0 / std::sqrt(3.0);
   for (int qb = 0; qb < kLevels; ++qb) {
     for (int qg = 0; qg < kLevels; ++qg) {
@@ -140,7 +167,7 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
         hy[qr] = chromatic ? y : 0.0;
         hue_len[qr] = chromatic ? opp : 1.0;
         opponent[qr] = opp;
-        label[qr] = 0, core[qr] = 0;
+        label[qr] = 0, core_cos[qr] = 0;
         best_dot[qr] = -1e30;
       }
       for (size_t i = 0; i < fast.size(); ++i) {
@@ -154,24 +181,50 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
               (value[qr] >= c.min_value) & (grey[qr] <= c.cos_min_chroma * norm[qr]) &
               ((value[qr] >= c.dark_value) | (grey[qr] <= c.cos_dark_min_chroma * norm[qr])) &
               (dot >= c.cos_hue_tolerance * hue_len[qr]) & (dot > best_dot[qr]);
-          best_dot[qr] = takes ? dot : best_dot[qr];
-          label[qr] = takes ? int(i) + 1 : label[qr];
-          const int own_core = grey[qr] > c.cos_core_min_chroma * norm[qr] ? 0
-                               : grey[qr] > cos_deep * norm[qr]            ? 1
-                                                                           : 2;
-          core[qr] = takes ? own_core : core[qr];
+          // Read before the selects: a load inside a ?: is one the vectoriser will not make.
+          const double was_dot = best_dot[qr], was_label = label[qr], was_cos = core_cos[qr];
+          best_dot[qr] = takes ? dot : was_dot;
+          label[qr] = takes ? double(i + 1) : was_label;
+          core_cos[qr] = takes ? c.cos_core_min_chroma : was_cos;
         }
+      }
+      // The winner's core, and every value as a whole number: in two steps (to 32 bits, then
+      // to 8) so that both loops vectorise.
+      for (int qr = 0; qr < kLevels; ++qr) {
+        const bool core_ok = (label[qr] > 0) & (grey[qr] <= core_cos[qr] * norm[qr]);
+        const bool deep = grey[qr] <= cos_deep * norm[qr];
+        label_int[qr] = static_cast<int32_t>(label[qr]);
+        core_int[qr] = core_ok ? (deep ? 2 : 1) : 0;
+        opponent_int[qr] = static_cast<int32_t>(std::min(255.0, 255.0 * opponent[qr] + 0.5));
       }
       const int row = (qb << (2 * kBits)) | (qg << kBits);
       for (int qr = 0; qr < kLevels; ++qr) {
-        table_[row + qr] = static_cast<uint8_t>(label[qr]);
-        core_[row + qr] = static_cast<uint8_t>(core[qr]);
-        opponent_[row + qr] = static_cast<uint8_t>(std::min(255.0, 255.0 * opponent[qr] + 0.5));
+        labels[row + qr] = static_cast<uint8_t>(label_int[qr]);
+        cores[row + qr] = static_cast<uint8_t>(core_int[qr]);
+        opponents[row + qr] = static_cast<uint8_t>(opponent_int[qr]);
       }
     }
   }
-  gains_ = gains_rgb;
-  classes_hash_ = hash;
+}
+
+}  // namespace
+
+void ColourLut::Fill(Table& t, const std::vector<ColourClass>& classes,
+                     const std::array<float, 3>& gains_rgb) {
+  t.labels.assign(size_t{1} << (3 * kBits), 0);
+  t.opponent.assign(size_t{1} << (3 * kBits), 0);
+  t.core.assign(size_t{1} << (3 * kBits), 0);
+  const double step = 256.0 / ColourLut::kLevels;
+  const std::vector<FastClass> fast = FastClasses(classes, RefHues(classes));
+  // The centre of each quantisation level, scaled to [0, 1] and white-balanced per channel.
+  // Clipped like a sensor: a blown-out highlight stays white after the gains.
+  Levels level{};  // r, g, b
+  for (int c = 0; c < 3; ++c) {
+    for (int q = 0; q < kLevels; ++q)
+      level[c][q] = std::min(1.0, (q + 0.5) * step / 255.0 * gains_rgb[c]);
+  }
+  FillRows(level, fast, std::cos(ColourLut::kDeepChromaDeg * M_PI / 180.0), t.labels.data(),
+           t.core.data(), t.opponent.data());
 }
 
 // The table colour: per-channel medians of the brighter half of a sparse sample of the crop.

@@ -32,32 +32,50 @@ class ColourLut {
   static constexpr int kBits = 5;
   static constexpr int kLevels = 1 << kBits;
 
-  // Rebuilds the table for these classes and per-channel gains (r, g, b) unless it was built
-  // for the same ones.
+  // Makes the table for these classes and per-channel gains (r, g, b) current: one of the last
+  // kTables built if it was built for the same ones, otherwise a new build in place of the
+  // least recently used.
   void Build(const std::vector<ColourClass>& classes, const std::array<float, 3>& gains_rgb);
+  // In a run the gains step between two or three neighbouring values as the arm comes into
+  // and leaves the view (the median of the crop's brighter half moves by one 1/32 step):
+  // 1 to 9 changes in 25-28 frames on lighting and regression seeds 24002-24004. Kept, those
+  // tables cost no rebuild; a new light still does.
+  static constexpr int kTables = 4;
+  // Builds done so far (not tables reused).
+  int builds() const { return builds_; }
 
   static int Index(uint8_t b, uint8_t g, uint8_t r) {
     return ((b >> (8 - kBits)) << (2 * kBits)) | ((g >> (8 - kBits)) << kBits) | (r >> (8 - kBits));
   }
-  uint8_t operator()(uint8_t b, uint8_t g, uint8_t r) const { return table_[Index(b, g, r)]; }
-  const uint8_t* data() const { return table_.data(); }
+  uint8_t operator()(uint8_t b, uint8_t g, uint8_t r) const {
+    return tables_[current_].labels[Index(b, g, r)];
+  }
+  const uint8_t* data() const { return tables_[current_].labels.data(); }
   // Per quantised colour: the length of its (white-balanced) RGB vector's component across
   // the grey axis, 255 = 1. It is linear in the mixing fraction when a pixel mixes a colour
   // with white or grey, so the ratio to a brick's interior value is the pixel's coverage.
-  const uint8_t* opponent() const { return opponent_.data(); }
+  const uint8_t* opponent() const { return tables_[current_].opponent.data(); }
   // Per quantised colour: 1 when it is in a class and at least its core_min_chroma_deg, 2 when
   // also at least kDeepChromaDeg (a brick's own colour, not a tinted grey).
-  const uint8_t* core() const { return core_.data(); }
+  const uint8_t* core() const { return tables_[current_].core.data(); }
   // Rendered and real bricks read 30-55 deg of chroma, dim ones too; greys tinted by a
   // coloured light's balance 8-15 (a bin wall, lighting seed 15008).
   static constexpr double kDeepChromaDeg = 20.0;
 
  private:
-  std::vector<uint8_t> table_;
-  std::vector<uint8_t> opponent_;
-  std::vector<uint8_t> core_;
-  std::array<float, 3> gains_{-1, -1, -1};
-  size_t classes_hash_ = 0;
+  struct Table {
+    std::vector<uint8_t> labels, opponent, core;
+    std::array<float, 3> gains{-1, -1, -1};
+    size_t classes_hash = 0;
+    uint64_t last_used = 0;  // the Build call that last made it current; 0: never built
+  };
+  static void Fill(Table& t, const std::vector<ColourClass>& classes,
+                   const std::array<float, 3>& gains_rgb);
+
+  std::array<Table, kTables> tables_;
+  int current_ = 0;
+  uint64_t calls_ = 0;
+  int builds_ = 0;
 };
 
 }  // namespace brickkit::perception

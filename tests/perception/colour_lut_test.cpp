@@ -55,5 +55,43 @@ TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
   }
 }
 
+// The tables of the last few lights are kept: going back to one is no build and gives the table
+// a fresh build gives; a light beyond the kept ones is built again.
+TEST(ColourLut, KeepsTheTablesOfRecentLights) {
+  const std::vector<ColourClass> classes = DefaultPerceptionConfig().colours;
+  const size_t cells = size_t{1} << (3 * ColourLut::kBits);
+  auto gains = [](int k) { return std::array<float, 3>{1.0f + k / 32.0f, 1.25f, 1.5f}; };
+  auto contents = [cells](const ColourLut& lut) {
+    std::vector<uint8_t> all(3 * cells);
+    std::copy_n(lut.data(), cells, all.begin());
+    std::copy_n(lut.core(), cells, all.begin() + cells);
+    std::copy_n(lut.opponent(), cells, all.begin() + 2 * cells);
+    return all;
+  };
+  ColourLut lut;
+  lut.Build(classes, gains(0));
+  const std::vector<uint8_t> first = contents(lut);
+  for (int k = 1; k < ColourLut::kTables; ++k) lut.Build(classes, gains(k));
+  EXPECT_NE(contents(lut), first);  // another light gives another table
+  lut.Build(classes, gains(0));
+  EXPECT_EQ(lut.builds(), ColourLut::kTables);
+  EXPECT_EQ(contents(lut), first);
+  // gains(1) is now the least recently used: one more light replaces it.
+  lut.Build(classes, gains(ColourLut::kTables));
+  lut.Build(classes, gains(0));
+  EXPECT_EQ(lut.builds(), ColourLut::kTables + 1);
+  lut.Build(classes, gains(1));
+  EXPECT_EQ(lut.builds(), ColourLut::kTables + 2);
+  ColourLut fresh;
+  fresh.Build(classes, gains(1));
+  EXPECT_EQ(contents(lut), contents(fresh));
+  // Other classes under the same light are another table.
+  std::vector<ColourClass> narrower = classes;
+  narrower[0].hue_tolerance_deg -= 5;
+  lut.Build(narrower, gains(1));
+  EXPECT_EQ(lut.builds(), ColourLut::kTables + 3);
+  EXPECT_NE(contents(lut), contents(fresh));
+}
+
 }  // namespace
 }  // namespace brickkit::perception
