@@ -1,7 +1,8 @@
 // Perception::Detect on a 640 x 480 frame drawn with OpenCV (white table with seeded noise and
 // shading, 8 red and blue bricks, distractors): pixel mode and with a camera; and the same with
 // the light changing every frame, so that the colour table is rebuilt each time. Then on frames
-// rendered by the simulator (MuJoCo, OSMesa) from the scene families, as `run` sees them.
+// rendered by the simulator (MuJoCo, OSMesa) from the scene families, as `run` sees them; and
+// on every frame of a simulated kit, in the order the controller took them.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -12,12 +13,16 @@
 #include <random>
 #include <string>
 
+#include "brickkit/cell_config.hpp"
 #include "brickkit/colour.hpp"
+#include "brickkit/decision_log.hpp"
+#include "brickkit/kinematics.hpp"
 #include "brickkit/offscreen_renderer.hpp"
 #include "brickkit/paths.hpp"
 #include "brickkit/perception.hpp"
 #include "brickkit/scene.hpp"
 #include "brickkit/sim_world.hpp"
+#include "brickkit/trial.hpp"
 
 namespace {
 
@@ -187,6 +192,103 @@ BENCHMARK_CAPTURE(DetectRendered, lighting, std::string("lighting"))
     ->MinTime(1.0);
 BENCHMARK_CAPTURE(DetectRendered, demo3_clutter, std::string("demo3_clutter"))
     ->ArgsProduct({{0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+
+// Every frame the controller took in one simulated kit (red 2, blue 2, seed 5000), with its
+// camera and depth, in the order taken: the arm comes and goes in the view, and the light is the
+// cell's. Detect runs over them in that order with the controller's configuration, and with a
+// new Perception at the start of each pass, so that each pass builds colour tables where the
+// run built them.
+struct RunFrames : public brickkit::DecisionObserver {
+  std::vector<brickkit::Frame> frames;
+  brickkit::PerceptionConfig config;
+  void OnFrame(const std::string& tag, const brickkit::Frame& frame, const brickkit::JointVector&,
+               const brickkit::DetectionResult* detections) override {
+    if (detections == nullptr || tag == "hazard") return;  // not detected on: a hazard check
+    brickkit::Frame copy = frame;
+    copy.bgr = frame.bgr.clone();
+    copy.depth = frame.depth.clone();
+    frames.push_back(copy);
+  }
+  void OnHazard(bool) override {}
+  void OnChoice(const brickkit::ChoiceInputs&, const brickkit::TargetChoice&) override {}
+  void OnPlan(const brickkit::JointVector&, const brickkit::PickTarget&, int,
+              const brickkit::PickMotionOptions&, const brickkit::PickPlan&) override {}
+  void OnGrasp(bool, double, bool) override {}
+  void OnBinCount(bool, const brickkit::Order&) override {}
+};
+
+const RunFrames& KitFrames(const std::string& scene) {
+  static std::map<std::string, RunFrames> cache;
+  auto [it, fresh] = cache.try_emplace(scene);
+  if (!fresh) return it->second;
+  static const brickkit::Chain chain =
+      brickkit::Chain::FromUrdfFile(brickkit::ProjectPath("models/panda/panda.urdf"));
+  brickkit::TrialSpec spec;
+  spec.scene = brickkit::LoadSceneSpec(brickkit::ProjectPath("scenes/" + scene + ".yaml"));
+  spec.cell = brickkit::LoadCellConfig(brickkit::ProjectPath("config/cell.yaml"));
+  brickkit::ApplyLayout(spec.scene, &spec.cell);
+  spec.perception = brickkit::DefaultPerceptionConfig();
+  spec.chain = &chain;
+  spec.order = {{"red", 2}, {"blue", 2}};
+  spec.seed = 5000;
+  spec.observer = &it->second;
+  brickkit::RunSimTrial(spec);
+  it->second.config = spec.perception;
+  it->second.config.table.x_min = spec.cell.fence_min.x() - 0.2;  // as RunSimTrial sets it
+  return it->second;
+}
+
+void DetectKit(benchmark::State& state, const std::string& scene) {
+  const RunFrames& kit = KitFrames(scene);
+  const std::vector<brickkit::Frame>& frames = kit.frames;
+  if (frames.empty()) {
+    state.SkipWithError("the kit took no frames");
+    return;
+  }
+  const bool with_depth = state.range(0) != 0;
+  brickkit::Perception perception(kit.config);
+  std::vector<double> frame_seconds(frames.size(), 0.0);
+  std::vector<int> frame_runs(frames.size(), 0);
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % frames.size();
+    if (k == 0) {
+      state.PauseTiming();
+      perception = brickkit::Perception(kit.config);
+      state.ResumeTiming();
+    }
+    const brickkit::Frame& f = frames[k];
+    const auto start = std::chrono::steady_clock::now();
+    const auto r = perception.Detect(f.bgr, &f.camera, with_depth ? f.depth : cv::Mat());
+    frame_seconds[k] +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++frame_runs[k];
+    benchmark::DoNotOptimize(r.bricks.data());
+  }
+  std::vector<double> means;
+  for (size_t k = 0; k < frames.size(); ++k)
+    if (frame_runs[k] > 0) means.push_back(frame_seconds[k] / frame_runs[k]);
+  std::sort(means.begin(), means.end());
+  const size_t n = means.size();
+  state.counters["frame_median_ms"] =
+      1e3 * (n % 2 ? means[n / 2] : 0.5 * (means[n / 2 - 1] + means[n / 2]));
+  state.counters["frame_max_ms"] = 1e3 * means.back();
+  state.counters["frames"] = double(frames.size());
+  state.SetLabel(std::string(with_depth ? "rgb+depth" : "rgb") + ", a kit's frames in order");
+}
+BENCHMARK_CAPTURE(DetectKit, lighting, std::string("lighting"))
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK_CAPTURE(DetectKit, demo3_clutter, std::string("demo3_clutter"))
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK_CAPTURE(DetectKit, regression, std::string("regression"))
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 
