@@ -129,7 +129,8 @@ const RenderedFrames& Rendered(const std::string& scene) {
   for (uint64_t seed = 5000; seed < 5008; ++seed) {
     brickkit::SimWorld sim(brickkit::GenerateWorld(spec, seed));
     sim.Settle();
-    brickkit::OffscreenRenderer renderer(sim.model(), spec.camera.width, spec.camera.height);
+    brickkit::OffscreenRenderer renderer(sim.model(), spec.camera.width, spec.camera.height,
+                                         spec.camera.supersample);
     cv::Mat bgr, depth;
     renderer.Render(sim.model(), sim.data(), sim.camera_id(), &bgr, &depth);
     brickkit::AddImageNoise(bgr, sim.world().noise_sigma, seed ^ 0x9e3779b97f4a7c15ULL);

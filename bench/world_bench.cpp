@@ -1,6 +1,9 @@
 // The simulated world's costs on demo3_clutter: one 640x480 overhead frame (colour, and colour
-// with depth), one physics step, and building a world from its scene file.
+// with depth; one sample a pixel and supersampled), one physics step, and building a world from
+// its scene file.
 #include <benchmark/benchmark.h>
+
+#include <string>
 
 #include "brickkit/offscreen_renderer.hpp"
 #include "brickkit/paths.hpp"
@@ -12,20 +15,28 @@ namespace {
 
 SceneSpec Demo3() { return LoadSceneSpec(ProjectPath("scenes/demo3_clutter.yaml")); }
 
+// Arguments: depth (0 or 1), samples per pixel side.
 void BM_RenderDemo3(benchmark::State& state) {
-  SimWorld sim(GenerateWorld(Demo3(), 1));
+  SceneSpec spec = Demo3();
+  const int samples = int(state.range(1));
+  spec.camera.supersample = samples;
+  SimWorld sim(GenerateWorld(spec, 1));
   sim.Settle();
-  OffscreenRenderer renderer(sim.model(), 640, 480);
+  OffscreenRenderer renderer(sim.model(), 640, 480, samples);
   cv::Mat bgr, depth;
   const bool with_depth = state.range(0) != 0;
   for (auto _ : state) {
     renderer.Render(sim.model(), sim.data(), sim.camera_id(), &bgr, with_depth ? &depth : nullptr);
     benchmark::DoNotOptimize(bgr.data);
   }
-  state.SetLabel(with_depth ? "rgb+depth 640x480" : "rgb 640x480");
+  state.SetLabel(std::string(with_depth ? "rgb+depth 640x480" : "rgb 640x480") + ", " +
+                 std::to_string(samples * samples) + " samples a pixel");
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_RenderDemo3)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RenderDemo3)
+    ->ArgsProduct({{0, 1}, {1, 2, 4}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Physics with the arm holding its posture and every brick resting on the table: the steady
 // state of a kitting run between moves.

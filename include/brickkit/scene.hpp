@@ -39,6 +39,10 @@ struct CameraSpec {
   double jitter_position = 0;   // each axis uniform in [-j, j], m
   double jitter_angle_deg = 0;  // each rotation axis uniform in [-j, j], deg
   Range noise_sigma{0, 0};      // Gaussian image noise, 8-bit levels
+  // Samples per pixel side: the image is rendered this many times larger and each pixel is
+  // the mean of its block, as a sensor's pixel integrates the light over its area (1: one
+  // sample at the pixel's centre). 1..8.
+  int supersample = 1;
 };
 
 struct LightSpec {

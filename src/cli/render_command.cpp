@@ -86,7 +86,8 @@ int RenderMain(int argc, char** argv) {
     }
     SimWorld sim(GenerateWorld(spec, seed));
     sim.Settle();
-    OffscreenRenderer renderer(sim.model(), spec.camera.width, spec.camera.height);
+    OffscreenRenderer renderer(sim.model(), spec.camera.width, spec.camera.height,
+                               spec.camera.supersample);
     cv::Mat bgr, depth;
     renderer.Render(sim.model(), sim.data(), sim.camera_id(), &bgr,
                     depth_out.empty() ? nullptr : &depth);

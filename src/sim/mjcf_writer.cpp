@@ -58,8 +58,8 @@ std::string WorldToMjcf(const World& w) {
   x << "  <statistic center=\"" << Vec({s.table.centre.x(), s.table.centre.y(), 0.3})
     << "\" extent=\"1.5\"/>\n";
   x << "  <visual>\n"
-    << "    <global offwidth=\"" << s.camera.width << "\" offheight=\"" << s.camera.height
-    << "\"/>\n"
+    << "    <global offwidth=\"" << s.camera.width * s.camera.supersample << "\" offheight=\""
+    << s.camera.height * s.camera.supersample << "\"/>\n"
     << "    <quality shadowsize=\"2048\" offsamples=\"0\"/>\n"
     << "    <map znear=\"0.01\" zfar=\"4\" shadowclip=\"0.8\"/>\n"
     << "    <headlight ambient=\"" << Vec(Eigen::Vector3d::Constant(w.ambient))

@@ -22,8 +22,11 @@ struct OffscreenRenderer::Gl {
   std::vector<float> depth;
 };
 
-OffscreenRenderer::OffscreenRenderer(const mjModel* model, int width, int height)
-    : gl_(std::make_unique<Gl>()), width_(width), height_(height) {
+OffscreenRenderer::OffscreenRenderer(const mjModel* model, int width, int height, int supersample)
+    : gl_(std::make_unique<Gl>()), width_(width), height_(height), supersample_(supersample) {
+  if (supersample < 1) throw BackendError("supersample must be at least 1");
+  // The size rendered at.
+  width *= supersample, height *= supersample;
   if (model->vis.global.offwidth < width || model->vis.global.offheight < height)
     throw BackendError("offscreen buffer of the model (" +
                        std::to_string(model->vis.global.offwidth) + "x" +
@@ -52,7 +55,8 @@ OffscreenRenderer::OffscreenRenderer(const mjModel* model, int width, int height
 OffscreenRenderer::~OffscreenRenderer() {
   // Another renderer's context may be current (a video recorder beside the camera): free the
   // GL objects in their own context.
-  OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
+  OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, width_ * supersample_,
+                    height_ * supersample_);
   mjr_freeContext(&gl_->render);
   mjv_freeScene(&gl_->scene);
   OSMesaDestroyContext(gl_->context);
@@ -60,33 +64,40 @@ OffscreenRenderer::~OffscreenRenderer() {
 
 void OffscreenRenderer::Render(const mjModel* model, mjData* data, int camera_id, cv::Mat* bgr,
                                cv::Mat* depth) {
-  OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
+  const int w = width_ * supersample_, h = height_ * supersample_;  // rendered
+  OSMesaMakeCurrent(gl_->context, gl_->buffer.data(), GL_UNSIGNED_BYTE, w, h);
   gl_->camera.type = mjCAMERA_FIXED;
   gl_->camera.fixedcamid = camera_id;
-  const mjrRect viewport = {0, 0, width_, height_};
+  const mjrRect viewport = {0, 0, w, h};
   mjv_updateScene(model, data, &gl_->option, nullptr, &gl_->camera, mjCAT_ALL, &gl_->scene);
   mjr_setBuffer(mjFB_OFFSCREEN, &gl_->render);
   mjr_render(viewport, &gl_->scene, &gl_->render);
   mjr_readPixels(gl_->rgb.data(), depth ? gl_->depth.data() : nullptr, viewport, &gl_->render);
 
   // OpenGL rows run bottom-up: flip into the image convention while converting.
-  const cv::Mat rgb(height_, width_, CV_8UC3, gl_->rgb.data());
-  cv::Mat flipped;
+  const cv::Mat rgb(h, w, CV_8UC3, gl_->rgb.data());
+  cv::Mat flipped, converted;
   cv::flip(rgb, flipped, 0);
-  cv::cvtColor(flipped, *bgr, cv::COLOR_RGB2BGR);
+  cv::cvtColor(flipped, supersample_ > 1 ? converted : *bgr, cv::COLOR_RGB2BGR);
+  // Each pixel the mean of its block (INTER_AREA at a whole factor).
+  if (supersample_ > 1) cv::resize(converted, *bgr, {width_, height_}, 0, 0, cv::INTER_AREA);
   if (depth != nullptr) {
     // Window depth d in [0, 1] to distance along the optical axis.
     const double extent = model->stat.extent;
     const double near = model->vis.map.znear * extent, far = model->vis.map.zfar * extent;
-    const cv::Mat d(height_, width_, CV_32FC1, gl_->depth.data());
-    cv::Mat metric(height_, width_, CV_32FC1);
-    for (int r = 0; r < height_; ++r) {
-      const float* src = d.ptr<float>(height_ - 1 - r);
+    const cv::Mat d(h, w, CV_32FC1, gl_->depth.data());
+    cv::Mat metric(h, w, CV_32FC1);
+    for (int r = 0; r < h; ++r) {
+      const float* src = d.ptr<float>(h - 1 - r);
       float* dst = metric.ptr<float>(r);
-      for (int c = 0; c < width_; ++c)
+      for (int c = 0; c < w; ++c)
         dst[c] = static_cast<float>(near / (1.0 - src[c] * (1.0 - near / far)));
     }
-    *depth = metric;
+    if (supersample_ > 1) {
+      cv::resize(metric, *depth, {width_, height_}, 0, 0, cv::INTER_AREA);
+    } else {
+      *depth = metric;
+    }
   }
 }
 

@@ -97,7 +97,7 @@ void ReadBin(const YamlField& f, BinSpec& b) {
 void ReadCamera(const YamlField& f, CameraSpec& c) {
   if (!f.defined()) return;
   f.ExpectMap({"position", "look_at", "fovy_deg", "width", "height", "jitter_position",
-               "jitter_angle_deg", "noise_sigma"});
+               "jitter_angle_deg", "noise_sigma", "supersample"});
   if (f["position"].defined()) c.position = Vec3(f["position"]);
   if (f["look_at"].defined()) c.look_at = Vec3(f["look_at"]);
   c.fovy_deg = f.Get("fovy_deg", c.fovy_deg);
@@ -106,6 +106,10 @@ void ReadCamera(const YamlField& f, CameraSpec& c) {
   c.height = f.GetInt("height", c.height);
   if (c.width < 16 || c.height < 16 || c.width > 4096 || c.height > 4096)
     f.Fail("width and height must be within 16..4096 pixels");
+  c.supersample = f.GetInt("supersample", c.supersample);
+  if (c.supersample < 1 || c.supersample > 8) f["supersample"].Fail("must be within 1..8");
+  if (c.width * c.supersample > 8192 || c.height * c.supersample > 8192)
+    f["supersample"].Fail("renders wider or taller than 8192 pixels");
   c.jitter_position = f.Get("jitter_position", c.jitter_position);
   c.jitter_angle_deg = f.Get("jitter_angle_deg", c.jitter_angle_deg);
   c.noise_sigma = f.GetRange("noise_sigma", c.noise_sigma);

@@ -249,8 +249,9 @@ SimCell::SimCell(World world, Chain chain) : world_(std::move(world)), chain_(st
     throw BackendError("the arm model has no finger pads or tcp site");
   hold_q_ = MeasuredQ();
   world_.Settle();
-  renderer_ = std::make_unique<OffscreenRenderer>(m, world_.world().scene.camera.width,
-                                                  world_.world().scene.camera.height);
+  const CameraSpec& camera = world_.world().scene.camera;
+  renderer_ =
+      std::make_unique<OffscreenRenderer>(m, camera.width, camera.height, camera.supersample);
   arm_ = std::make_unique<SimArm>(*this);
   gripper_ = std::make_unique<SimGripper>(*this);
   camera_ = std::make_unique<SimCamera>(*this);

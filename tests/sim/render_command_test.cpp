@@ -98,6 +98,10 @@ TEST(RenderCommand, BadSceneFilesNameTheFileAndLine) {
                    "count: [-2, 4], sizes: [2x4]}\n    - {colour: blue", 30, "whole numbers");
   ExpectSceneError("colour", "colour: blue, count", "colour: teal, count", 31,
                    "unknown colour 'teal'");
+  ExpectSceneError("samples", "  width: 640", "  supersample: 0\n  width: 640", 15,
+                   "supersample.*1..8");
+  ExpectSceneError("samples_large", "  width: 640", "  supersample: 8\n  width: 1600", 15,
+                   "supersample.*8192");
 }
 
 TEST(RenderCommand, BadArgumentsExitTwo) {

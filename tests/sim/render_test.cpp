@@ -1,6 +1,7 @@
 // The headless overhead camera: real OSMesa rendering, compared against the world's truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
@@ -129,6 +130,53 @@ TEST(Render, FromFovyProjectsWhereMujocoDraws) {
     EXPECT_NEAR(su / s, px.x(), 0.1) << p.transpose();
     EXPECT_NEAR(sv / s, px.y(), 0.1) << p.transpose();
   }
+}
+
+// With supersampling each pixel is the mean of its block of samples, as a sensor's pixel
+// integrates the light over its area: the image keeps the camera's size and its overall
+// colour, and a brick's outline is drawn with pixels between brick and table (the share each
+// side covers) where one sample a pixel draws mostly one or the other.
+TEST(Render, SupersampledPixelsAverageTheirBlock) {
+  SceneSpec spec = LoadSceneSpec(SourcePath("scenes/demo1_simple.yaml"));
+  spec.camera.noise_sigma = {0, 0};
+  auto render = [&](int samples) {
+    spec.camera.supersample = samples;
+    SimWorld sim(GenerateWorld(spec, 3));
+    sim.Settle();
+    OffscreenRenderer renderer(sim.model(), sim.camera().width, sim.camera().height, samples);
+    Rendered r;
+    renderer.Render(sim.model(), sim.data(), sim.camera_id(), &r.bgr, &r.depth);
+    return r;
+  };
+  const Rendered one = render(1), four = render(4);
+  ASSERT_EQ(four.bgr.size(), one.bgr.size());
+  ASSERT_EQ(four.depth.size(), one.depth.size());
+  EXPECT_EQ(four.bgr.type(), CV_8UC3);
+  EXPECT_EQ(four.depth.type(), CV_32FC1);
+  const cv::Scalar mean_one = cv::mean(one.bgr), mean_four = cv::mean(four.bgr);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean_four[c], mean_one[c], 1.0) << "channel " << c;
+  // Pixels of a brick's outline: red or blue in part, neither the brick's colour nor white.
+  auto mixed = [](const cv::Mat& bgr) {
+    int n = 0;
+    for (int y = 0; y < bgr.rows; ++y) {
+      for (int x = 0; x < bgr.cols; ++x) {
+        const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+        const int r = p[2], g = p[1], b = p[0];
+        const int spread = std::max({r, g, b}) - std::min({r, g, b});
+        n += spread > 40 && spread < 110 && std::min({r, g, b}) > 60;
+      }
+    }
+    return n;
+  };
+  const int edges_one = mixed(one.bgr), edges_four = mixed(four.bgr);
+  EXPECT_GE(edges_four, 40);  // 69 on this scene, 0 with one sample a pixel
+  EXPECT_GT(edges_four, 4 * edges_one) << edges_one << " mixed pixels with one sample a pixel";
+  // Depth: block means stay between the nearest and farthest surfaces seen.
+  double lo_one, hi_one, lo_four, hi_four;
+  cv::minMaxLoc(one.depth, &lo_one, &hi_one);
+  cv::minMaxLoc(four.depth, &lo_four, &hi_four);
+  EXPECT_GE(lo_four, lo_one - 1e-3);
+  EXPECT_LE(hi_four, hi_one + 1e-3);
 }
 
 TEST(Render, SameSeedSameBytesOtherSeedDifferent) {
