@@ -51,8 +51,12 @@ double TopHeightFromDepth(const cv::Mat& depth, const CameraModel& camera, const
     }
   }
   if (z.size() < 3) return std::nan("");
-  // The upper quartile: side faces and the table around the edges pull the median down.
-  const size_t q = z.size() * 3 / 4;
+  // The 90th percentile: side faces and the table around the edges pull the median down, and
+  // the studs' tops are 28% of a flat brick's top face, so the upper quartile read the body's
+  // top (1.7 mm lower) on 111 of 1367 bricks of the kept clutter frames 16000-21039 and on 7
+  // of 36 turns in TopHeight.AFlatBricksTopIsItsStudsAtEveryYaw, and the grasp went 1.7 mm
+  // lower (demo2 seed 26: missed, the brick thrown off the table). Now all read the studs.
+  const size_t q = z.size() * 9 / 10;
   std::nth_element(z.begin(), z.begin() + q, z.end());
   return z[q];
 }

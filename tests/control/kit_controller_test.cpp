@@ -93,6 +93,19 @@ TEST(Kitting, Demo2ShapesFillsTheBinWithExactlyTheOrder) {
   EXPECT_EQ(r.report.limit_violations, 0);
 }
 
+// Demo2 seed 26: the probing push turned a red 2x3 by 26 deg; its top then read 9.6 mm in
+// depth (the body's, not the studs') and the grasp went 1.7 mm lower than for the others,
+// closed on nothing and threw the brick off the table: the order could not be met. The top is
+// read at the studs whichever way a brick is turned.
+TEST(Kitting, ABrickTurnedByItsProbeIsGraspedAtItsStudsHeight) {
+  const Order order = {{"red", 3}, {"blue", 3}};
+  const KitRun r = Kit("demo2_shapes", 26, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  EXPECT_EQ(r.bin_truth, order);
+  for (const PickRecord& p : r.report.picks)
+    EXPECT_NE(p.outcome, "missed") << p.colour << " " << p.size;
+}
+
 TEST(Kitting, Demo3ClutterKitsOnlyRealBricksOfTheOrder) {
   // Touching bricks, near colours, cylinders, a tool and L/T shapes: the kit is exactly the
   // order by the simulator's truth, and what the controller says it delivered is true.
@@ -409,20 +422,18 @@ TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
   ExpectRightKitLeavingOut(17119, {{"red", 1}, {"blue", 2}}, "in the bin is not bricks");
 }
 
-// Regression seed 22008 with a drop: the first red, a 1x2, fell into the bin and was counted
-// there; at home the camera saw only a 6 px speck of it beside the red 2x2 let go later, and a
-// third red was added for the "missing" one (the bin held 3 for 2). A brick seen to fall in
-// counts as let go: the count short of what went in stops the run, and says so.
-TEST(Kitting, ABrickSeenToFallInIsNotReplacedWhenTheBinHidesIt) {
+// Regression seed 22008 with a drop: the first red, a 1x2, falls into the bin. It is counted
+// there as let go, and the kit is finished without replacing it. (At stop 24 the camera at home
+// saw only a 6 px speck of it, and the run stopped: "the bin shows 3 bricks after 4 were
+// released". Since the top is read at the studs, the path differs and the count at home sees
+// it; no seed of regression 22000-22099 or 24000-24199 with drop or slip reaches that stop.)
+TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
   const Order order = {{"red", 2}, {"blue", 2}};
   const KitRun r = Trial("regression", 22008, order, "drop");
   ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
       << "the dropped brick no longer falls into the bin: pick another case";
   EXPECT_EQ(r.bin_truth, order);
-  EXPECT_FALSE(r.report.fulfilled);
-  EXPECT_NE(r.report.stop_reason.find("the bin shows 3 bricks after 4 were released"),
-            std::string::npos)
-      << r.report.stop_reason;
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
 }
 
 // Regression seed 17119: a blue 2x3 pushed to probe it came apart into a 1x2 and a 2x2; the
