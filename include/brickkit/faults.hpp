@@ -28,13 +28,15 @@ enum class FaultKind {
   kDisconnect,  // the arm's connection is lost during a move (back after Reconnect)
   kTimeout,     // the arm stops answering during a move (back after Reconnect)
   kLatency,     // every image arrives late
+  kTake,        // a person takes a kitted brick back out of the bin mid-order
 };
 
 const char* ToString(FaultKind kind);
 
 struct FaultSpec {
   FaultKind kind = FaultKind::kSlip;
-  int trigger = 1;             // on the n-th grasp (slip, drop), capture (camera, remove) or move
+  int trigger = 1;  // on the n-th grasp (slip, drop), capture (camera, remove) or move; take:
+                    // the first capture from the n-th on that finds a brick in the bin
   bool trigger_given = false;  // in the text ("disconnect:5"); else a trial may draw one
   int count = 3;               // frames affected (blackout, freeze, noise)
   double seconds =
@@ -52,7 +54,7 @@ struct FaultRecord {
   bool injected = false;
   double time_s = 0;  // sim time when it happened
   std::string detail;
-  // add, remove: the brick a person dropped or took away (x, y in B, m), and its colour.
+  // add, remove, take: the brick a person dropped or took away (x, y in B, m), and its colour.
   std::optional<Eigen::Vector2d> xy;
   std::string colour;
 };

@@ -19,6 +19,7 @@ constexpr KindName kKinds[] = {
     {FaultKind::kNoise, "noise"},       {FaultKind::kAdd, "add"},
     {FaultKind::kRemove, "remove"},     {FaultKind::kDisconnect, "disconnect"},
     {FaultKind::kTimeout, "timeout"},   {FaultKind::kLatency, "latency"},
+    {FaultKind::kTake, "take"},
 };
 
 }  // namespace
@@ -215,6 +216,9 @@ class FaultInjector::FaultyCamera : public Camera {
       case FaultKind::kRemove:
         if (n == fault.trigger + 1 && !f_.record_.injected) RemoveABrick();
         break;
+      case FaultKind::kTake:
+        if (n >= fault.trigger && !f_.record_.injected) TakeFromTheBin();
+        break;
       case FaultKind::kAdd:
         if (!f_.record_.injected && f_.cell_.world().time() >= fault.seconds)
           f_.Inject("a person dropped a brick onto the table");
@@ -246,6 +250,19 @@ class FaultInjector::FaultyCamera : public Camera {
       }
     w.MoveBrick(best, {-1.2, 1.0 + 0.05 * best, 0.0049}, 0);
     f_.Inject("brick " + std::to_string(best) + " taken off the table");
+  }
+
+  // A person takes a kitted brick back out of the bin, after this frame showed it there: the
+  // first brick found in the bin, if any yet.
+  void TakeFromTheBin() {
+    for (const BrickTruth& t : f_.cell_.truth().Bricks()) {
+      if (!t.in_bin) continue;
+      f_.record_.xy = t.centre.head<2>();
+      f_.record_.colour = t.colour;
+      f_.cell_.world().MoveBrick(t.id, {-1.2, 1.0 + 0.05 * t.id, 0.0049}, 0);
+      f_.Inject("a kitted " + t.colour + " brick taken out of the bin");
+      return;
+    }
   }
 
   FaultInjector& f_;

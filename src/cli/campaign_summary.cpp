@@ -201,6 +201,9 @@ bool FaultDetected(const std::string& kind, const json& report, int exit_code, b
     }
     return true;
   }
+  // take: the kit is not claimed whole without the brick taken (it was replaced, or the run
+  // stopped saying the bin shows fewer than were released).
+  if (kind == "take") return !wrong_kit;
   return false;  // noise, latency: nothing on the control side looks for them yet
 }
 

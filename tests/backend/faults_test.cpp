@@ -137,6 +137,28 @@ TEST(Faults, BlackoutFreezeNoiseLatency) {
   }
 }
 
+// take: nothing while the bin is empty; the first capture that finds a brick in it takes that
+// brick off the table (the frame still shows it; the next does not).
+TEST(Faults, TakeRemovesAKittedBrickFromTheBin) {
+  auto cell = HomeCell(3);
+  FaultInjector f(*cell, ParseFault("take"));
+  f.camera().Capture();
+  EXPECT_FALSE(f.record().injected);  // nothing in the bin yet
+  const BrickTruth first = cell->truth().Bricks().front();
+  const Eigen::Vector2d bin = cell->world().world().scene.bin.centre;
+  cell->world().MoveBrick(first.id, {bin.x(), bin.y(), 0.03}, 0);
+  cell->Wait(0.5);
+  int in_bin = 0;
+  for (const BrickTruth& t : cell->truth().Bricks()) in_bin += t.in_bin;
+  ASSERT_EQ(in_bin, 1);
+  f.camera().Capture();
+  ASSERT_TRUE(f.record().injected);
+  EXPECT_EQ(f.record().colour, first.colour);
+  in_bin = 0;
+  for (const BrickTruth& t : cell->truth().Bricks()) in_bin += t.in_bin;
+  EXPECT_EQ(in_bin, 0);
+}
+
 TEST(Faults, RemoveAndAddChangeTheTable) {
   {
     auto cell = HomeCell(3);

@@ -182,6 +182,9 @@ TEST(CampaignSummary, FaultsAreDetectedFromTheReportOnly) {
   EXPECT_TRUE(cli::FaultDetected("add", {{"errors", {"the bin holds 3 red (ordered 2)"}}}, 0, false,
                                  {}, false));
   EXPECT_FALSE(cli::FaultDetected("latency", clean, 0, false));
+  // take: detected unless the kit is claimed whole without the brick taken (a wrong kit).
+  EXPECT_TRUE(cli::FaultDetected("take", clean, 1, false));
+  EXPECT_FALSE(cli::FaultDetected("take", clean, 0, true));
 }
 
 TEST(CampaignSummary, CountsFailuresFaultsAndCycleTimes) {

@@ -436,6 +436,24 @@ TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
 }
 
+// A person takes a kitted brick back out of the bin (the take fault, regression 22008, red 2
+// blue 2): at home the bin shows 3 bricks after 4 were let go. Adding another could over-fill
+// the kit if the count were wrong, so the run stops short and says the kit is not verified; it
+// never claims the kit.
+TEST(Kitting, AKittedBrickTakenOutOfTheBinStopsTheRunUnverified) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Trial("regression", 22008, order, "take");
+  EXPECT_FALSE(r.report.fulfilled);
+  EXPECT_EQ(r.bin_truth, (Order{{"red", 1}, {"blue", 2}}));
+  EXPECT_NE(r.report.stop_reason.find("the bin shows 3 bricks after 4 were released"),
+            std::string::npos)
+      << r.report.stop_reason;
+  bool unverified = false;
+  for (const std::string& e : r.report.errors)
+    unverified = unverified || e.find("the kit is not verified") != std::string::npos;
+  EXPECT_TRUE(unverified);
+}
+
 // Regression seed 17119: a blue 2x3 pushed to probe it came apart into a 1x2 and a 2x2; the
 // 2x2's own probe shoved it back against the 1x2, and the "2x3" it looked like again was
 // picked, both bricks with it (a wrong kit, and the bin's count could not tell: its floor read
