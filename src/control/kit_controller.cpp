@@ -1061,6 +1061,11 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       ++dropped_near_bin[b.colour];
       ++slots_used;
       verify_bin(false);  // the arm is over the table now: count before choosing again
+      // Not seen in the bin: the arm, still near it, may hide it (regression 24177 with a drop:
+      // the red 2x2 lay in the bin under the arm, the approach to the next red hid it again,
+      // and a second red was placed beside it). Count again from home, where the bin is in
+      // full view, before choosing what to pick.
+      if (dropped_near_bin.count(b.colour) && go_home()) verify_bin(false);
       pick.phases_s["release"] = now() - ts;
       pick.cycle_s = now() - pick_start;
       record(pick);

@@ -436,6 +436,19 @@ TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
 }
 
+// Regression seed 24177 with a drop: the red 2x2 fell into the bin, where the arm hid it from
+// the count after the drop and again on the approach to the next red, which was placed beside
+// it (the bin held 2 red for 1). A dropped brick the bin does not show is looked for from home,
+// where the bin is in full view, before anything more is picked.
+TEST(Kitting, ADroppedBrickTheArmHidesInTheBinIsCountedFromHome) {
+  const Order order = {{"red", 1}, {"blue", 1}};
+  const KitRun r = Trial("regression", 24177, order, "drop");
+  ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
+      << "the dropped brick no longer falls into the bin: pick another case";
+  EXPECT_EQ(r.bin_truth, order);
+  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+}
+
 // A person takes a kitted brick back out of the bin (the take fault, regression 22008, red 2
 // blue 2): at home the bin shows 3 bricks after 4 were let go. Adding another could over-fill
 // the kit if the count were wrong, so the run stops short and says the kit is not verified; it
