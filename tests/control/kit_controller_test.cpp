@@ -427,13 +427,18 @@ TEST(Kitting, ABinRegionFarLargerThanAnyBrickIsNotCountedAsBricks) {
 // saw only a 6 px speck of it, and the run stopped: "the bin shows 3 bricks after 4 were
 // released". Since the top is read at the studs, the path differs and the count at home sees
 // it; no seed of regression 22000-22099 or 24000-24199 with drop or slip reaches that stop.)
-TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
-  const Order order = {{"red", 2}, {"blue", 2}};
-  const KitRun r = Trial("regression", 22008, order, "drop");
+// A regression trial with a drop whose brick falls into the bin: the report says so, the brick
+// counts as part of the kit, and the kit is finished right.
+void ExpectTheDroppedBrickCountedInTheBin(uint64_t seed, const Order& order) {
+  const KitRun r = Trial("regression", seed, order, "drop");
   ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
       << "the dropped brick no longer falls into the bin: pick another case";
   EXPECT_EQ(r.bin_truth, order);
   EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+}
+
+TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
+  ExpectTheDroppedBrickCountedInTheBin(22008, {{"red", 2}, {"blue", 2}});
 }
 
 // Regression seed 24177 with a drop: the red 2x2 fell into the bin, where the arm hid it from
@@ -441,12 +446,7 @@ TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
 // it (the bin held 2 red for 1). A dropped brick the bin does not show is looked for from home,
 // where the bin is in full view, before anything more is picked.
 TEST(Kitting, ADroppedBrickTheArmHidesInTheBinIsCountedFromHome) {
-  const Order order = {{"red", 1}, {"blue", 1}};
-  const KitRun r = Trial("regression", 24177, order, "drop");
-  ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
-      << "the dropped brick no longer falls into the bin: pick another case";
-  EXPECT_EQ(r.bin_truth, order);
-  EXPECT_TRUE(r.report.fulfilled) << r.report.stop_reason;
+  ExpectTheDroppedBrickCountedInTheBin(24177, {{"red", 1}, {"blue", 1}});
 }
 
 // A person takes a kitted brick back out of the bin (the take fault, regression 22008, red 2
