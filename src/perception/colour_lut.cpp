@@ -123,9 +123,9 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
 namespace {
 
 // x86-64: the rows are compiled for AVX2 too, and that version is chosen at load time where
-// the CPU has it: four cells an instruction, not two (0.12 ms a build against 0.21-0.24 ms,
-// 400 builds timed alone on this machine's EPYC). Not FMA: the same roundings, so the same
-// table (3000 builds of random gains compared equal with the SSE2 build).
+// the CPU has it: four cells an instruction, not two (0.10 ms a build against 0.21 ms for the
+// build before, 400 builds timed alone on this machine's EPYC). Not FMA: the same roundings, so the
+// same table (3000 builds of random gains compared equal with the SSE2 build).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define BRICKKIT_ROW_CLONES __attribute__((target_clones("avx2", "default")))
 #else
@@ -211,9 +211,10 @@ BRICKKIT_ROW_CLONES void FillRows(const Levels& level, const std::vector<FastCla
 
 void ColourLut::Fill(Table& t, const std::vector<ColourClass>& classes,
                      const std::array<float, 3>& gains_rgb) {
-  t.labels.assign(size_t{1} << (3 * kBits), 0);
-  t.opponent.assign(size_t{1} << (3 * kBits), 0);
-  t.core.assign(size_t{1} << (3 * kBits), 0);
+  // FillRows writes every cell: no clearing first.
+  t.labels.resize(size_t{1} << (3 * kBits));
+  t.opponent.resize(size_t{1} << (3 * kBits));
+  t.core.resize(size_t{1} << (3 * kBits));
   const double step = 256.0 / ColourLut::kLevels;
   const std::vector<FastClass> fast = FastClasses(classes, RefHues(classes));
   // The centre of each quantisation level, scaled to [0, 1] and white-balanced per channel.
