@@ -1,6 +1,8 @@
 #include "perception/geometry.hpp"
 
+#include "brickkit/brick_family.hpp"
 #include "perception/colour_lut.hpp"
+#include "perception/seam_cut.hpp"
 #include "perception/small_morph.hpp"
 
 #include <algorithm>
@@ -552,10 +554,32 @@ struct RowPiece {
 // The row of 2 or 3 family members whose sides add up (with gaps) to one side of a length x
 // width rectangle while their other side matches the other, if it fits clearly better than
 // any single member (single_err: that member's relative error).
+// Rows of touching bricks whose lengths fit a top within kRowTie (relative) of the best are
+// told apart by their seams: the same pieces in another order fit exactly as well, and the
+// sides of a 2x4 and a 2x3 in a row differ from a 2x2, a 2x3 and a 2x2's by one gap, 0.4 mm
+// in 56 mm. One that fits less well is taken when its seams show better by kRowSeamMargin
+// and by kRowSeamZ standard errors (SeamScore). Kept clutter frames 16000-21039, matched /
+// false detections from colour, then with depth: at one sample a pixel 2219/31 -> 2225/28
+// and 2211/30 -> 2218/26; at four (a camera whose pixels integrate) 2206/48 -> 2214/28 and
+// 2194/40 -> 2204/26; the lighting frames' the same.
+constexpr double kRowTie = 0.01, kRowSeamMargin = 0.04, kRowSeamZ = 2.5;
+
+// A row of pieces and how far its length is off the side it spans (relative, plus 0.03
+// when it mixes pieces along and across).
+struct Row {
+  std::vector<RowPiece> pieces;
+  double err = 0;
+};
+
+// The row of 2 or 3 family members whose sides add up (with gaps) to one side of a length x
+// width rectangle while their other side matches the other, if it fits clearly better than
+// any single member (single_err: that member's relative error). near: every row within
+// tie of the best, the best first, for the seams to choose among (the same pieces in other
+// orders fit exactly as well).
 std::vector<RowPiece> DecomposeRow(const std::vector<FamilyMember>& family, double length,
-                                   double width, double single_err) {
-  std::vector<RowPiece> best;
-  double best_err = 1e9;
+                                   double width, double single_err,
+                                   std::vector<Row>* near = nullptr, double tie = 0) {
+  std::vector<Row> rows;
   for (int across = 0; across < 2; ++across) {
     const double span = across ? width : length, other = across ? length : width;
     std::vector<RowPiece> options;
@@ -577,7 +601,7 @@ std::vector<RowPiece> DecomposeRow(const std::vector<FamilyMember>& family, doub
         (p.along > other ? along : crosswise) += 1;
       }
       const double e = std::abs(sum - span) / span + (along && crosswise ? 0.03 : 0.0);
-      if (e < best_err) best_err = e, best = std::move(row);
+      if (e <= 0.05) rows.push_back({std::move(row), e});
     };
     for (size_t i = 0; i < n; ++i) {
       for (size_t j = 0; j < n; ++j) {
@@ -586,8 +610,56 @@ std::vector<RowPiece> DecomposeRow(const std::vector<FamilyMember>& family, doub
       }
     }
   }
-  if (best_err > 0.05 || best_err > 0.33 * single_err) return {};
-  return best;
+  if (near) near->clear();
+  // The first of the least error, in the order considered.
+  const Row* best = nullptr;
+  for (const Row& r : rows)
+    if (!best || r.err < best->err - 1e-12) best = &r;
+  if (!best || best->err > 0.33 * single_err) return {};
+  if (near) {
+    near->push_back(*best);
+    for (const Row& r : rows)
+      if (&r != best && r.err <= best->err + tie) near->push_back(r);
+  }
+  return best->pieces;
+}
+
+// Of rows that fit a top about as well (the best first), the one whose cuts the seams show
+// (seam_cut.hpp): another row of the same error when its seams show better, one of a larger
+// error when they show clearly better; the best when the lines cannot be read.
+std::vector<RowPiece> SeamChosenRow(const BlobContext& ctx, const Brick& top_brick,
+                                    const Eigen::Vector2d& axis_B, const std::vector<Row>& rows) {
+  // The strips are counted along axis_B and the quarter turn from it, as the pieces are laid.
+  TopInImage top = TopOf(top_brick, ctx.scale->px_per_m);
+  top.along = ImageDirection(*ctx.camera, top_brick.centre_B, axis_B, top.along);
+  top.across =
+      ImageDirection(*ctx.camera, top_brick.centre_B, {-axis_B.y(), axis_B.x()}, top.across);
+  std::vector<double> scores, ses;
+  for (const Row& row : rows) {
+    const bool across = row.pieces.front().across_axis;
+    const double span = across ? top_brick.width : top_brick.length;
+    const int n = int(std::lround((span + 0.0002) / kStudPitch));
+    std::vector<int> cuts;
+    int at = 0;
+    for (size_t j = 0; j + 1 < row.pieces.size(); ++j)
+      cuts.push_back(at += int(std::lround((row.pieces[j].along + 0.0002) / kStudPitch)));
+    const std::vector<LineDip> dips =
+        StripLineDips(ctx.bgr, top, across ? 1 : 0, n, ctx.scale->px_per_m);
+    if (dips.empty() || cuts.back() >= n) return rows.front().pieces;
+    double se = 0;
+    scores.push_back(SeamScore(dips, cuts, &se));
+    ses.push_back(se);
+  }
+  size_t best = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    if (scores[i] <= scores[best]) continue;
+    const double over_first = scores[i] - scores[0];
+    const bool tied = rows[i].err <= rows[0].err + 1e-12;
+    if (tied ||
+        (over_first >= kRowSeamMargin && over_first >= kRowSeamZ * std::hypot(ses[i], ses[0])))
+      best = i;
+  }
+  return rows[best].pieces;
 }
 
 // Bricks have studs. A part of a brick's colour larger than any one brick, measured as a row
@@ -958,7 +1030,10 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     // a sum of family sides (plus the gaps) is that row of bricks (lying flat).
     if (graspable && flat && !partly_hidden && kind != PartKind::kConnected && fill >= 0.85 &&
         (m < 0 || err > kRowErr)) {
-      const std::vector<RowPiece> row = DecomposeRow(cfg.family, length, width, m >= 0 ? err : 1);
+      std::vector<Row> near;
+      std::vector<RowPiece> row =
+          DecomposeRow(cfg.family, length, width, m >= 0 ? err : 1, &near, kRowTie);
+      if (near.size() > 1) row = SeamChosenRow(ctx, brick, axis_B.head<2>().normalized(), near);
       if (!row.empty()) {
         const Eigen::Vector2d a = axis_B.head<2>().normalized(), b(-a.y(), a.x());
         double total = 0;

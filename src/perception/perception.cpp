@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "brickkit/brick_family.hpp"
 #include "brickkit/errors.hpp"
@@ -11,6 +12,7 @@
 #include "perception/cluster_fit.hpp"
 #include "perception/colour_lut.hpp"
 #include "perception/geometry.hpp"
+#include "perception/seam_cut.hpp"
 #include "perception/small_morph.hpp"
 
 namespace brickkit {
@@ -299,6 +301,52 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   if (!all_bricks || r.rejected.size() != n_rejected) first.Restore();
 }
 
+// When what AnalysePart made of a part (from n_bricks, n_rejected on) is one graspable family
+// brick whose top shows the seam between two family bricks (see seam_cut.hpp), the two halves
+// of the part on either side of it are read instead, if both are the family bricks the cut
+// makes. Kept clutter frames 16000-21039, matched / false detections from colour, then with
+// depth: rendered at four samples a pixel 2214/28 -> 2246/28 and 2204/26 -> 2233/24; at one
+// 2225/28 -> 2231/29 and 2218/26 -> 2223/26 (there a pixel does not resolve the gap, and few
+// seams pass); the lighting frames' false detections 17/2 -> 19/3 at four, 21/1 -> 23/4 at
+// one. Unseen clutter 24000-24079 at four: 729/14 -> 742/13 from colour.
+void CutAtFamilySeam(const perception::BlobContext& ctx, const std::string& colour,
+                     const cv::Mat& part, const cv::Rect& box, size_t n_bricks, size_t n_rejected,
+                     std::vector<std::vector<cv::Point>>& contours) {
+  DetectionResult& r = *ctx.result;
+  if (r.bricks.size() != n_bricks + 1 || r.rejected.size() != n_rejected) return;
+  const Brick& whole = r.bricks.back();
+  if (!whole.graspable || whole.size.empty()) return;
+  const std::optional<perception::SeamCut> cut =
+      perception::FindFamilySeam(ctx.bgr, whole, ctx.scale->px_per_m, ctx.config->family);
+  if (!cut) return;
+  // The part's pixels on either side of the cut line.
+  cv::Mat halves[2] = {cv::Mat::zeros(part.size(), CV_8U), cv::Mat::zeros(part.size(), CV_8U)};
+  const cv::Point2d d = cut->b - cut->a, normal(-d.y, d.x);
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    for (int x = 0; x < part.cols; ++x) {
+      if (!m[x]) continue;
+      const cv::Point2d p(x + box.x - cut->a.x, y + box.y - cut->a.y);
+      halves[p.dot(normal) > 0 ? 1 : 0].at<uint8_t>(y, x) = 255;
+    }
+  }
+  FirstReading first(r, n_bricks, n_rejected);
+  for (const cv::Mat& h : halves)
+    perception::AnalysePart(ctx, colour, h, box, perception::PartKind::kSplit, contours);
+  bool both = r.bricks.size() == n_bricks + 2 && r.rejected.size() == n_rejected;
+  if (both) {
+    const std::string& s0 = r.bricks[n_bricks].size;
+    const std::string& s1 = r.bricks[n_bricks + 1].size;
+    both = ((s0 == cut->first && s1 == cut->second) || (s0 == cut->second && s1 == cut->first)) &&
+           r.bricks[n_bricks].graspable && r.bricks[n_bricks + 1].graspable;
+  }
+  if (!both) {
+    first.Restore();
+    return;
+  }
+  for (size_t i = n_bricks; i < r.bricks.size(); ++i) r.bricks[i].note = "seam";
+}
+
 // Whether what AnalysePart (and a cluster refit) made of a part, from n_bricks, n_rejected on,
 // says it is not a rectangle: one connected shape, or rejected as not rectangular.
 bool NotRectangular(const DetectionResult& r, size_t n_bricks, size_t n_rejected) {
@@ -445,6 +493,7 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
       RefitAsCluster(ctx, colour, part, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
                      contours);
     }
+    if (ctx.camera) CutAtFamilySeam(ctx, colour, part, box, n_bricks, n_rejected, contours);
     if (recover_sheen && NotRectangular(r, n_bricks, n_rejected)) {
       const cv::Mat region = WithSheen(ctx, colour, blob, part, box, contours);
       if (region.empty()) continue;

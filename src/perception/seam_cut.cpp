@@ -1,0 +1,194 @@
+#include "perception/seam_cut.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "brickkit/brick_family.hpp"
+
+namespace brickkit::perception {
+
+namespace {
+
+// A line is read kLine either side of its place (the minimum there: a top's rectangle puts it
+// to a fraction of a pixel); its sides from kSideNear to kSideFar off it, inside the studs'
+// rings beside a stud gap. Set on the kept clutter frames 16000-21039.
+constexpr double kLine = 0.0005;                         // m
+constexpr double kSideNear = 0.0016, kSideFar = 0.0032;  // m
+// A family brick is cut where a line dips kMinDip, and more than any other line by kMargin
+// and by kZ standard errors. The errors come from the spread along the lines: the sensor's
+// noise and, at one sample a pixel, the aliasing of the studs' shading, which under the
+// lighting family's low lights makes a stud-gap line dip as a seam does. Kept frames
+// 16000-21039 (with the rows' choice, geometry.cpp), false detections from colour / with
+// depth, and clutter's matched from colour, for kZ 1, 1.5, 2, 2.5:
+//   lighting at 4 samples a pixel: 22/8, 19/4, 19/3, 18/3 (without cuts 18/3)
+//   lighting at 1 sample a pixel:  38/20, 25/6, 23/4, 22/1 (21/1)
+//   clutter matched at 4 samples: 2253, 2248, 2246, 2242 (2236); at 1: 2245, 2240, 2231, 2228
+constexpr double kMinDip = 0.04, kMargin = 0.04, kZ = 2.0;
+
+// Chroma of a BGR pixel: the length of its colour off the grey axis.
+float Chroma(const uint8_t* p) {
+  const float b = p[0], g = p[1], r = p[2];
+  const float u = r - 0.5f * (g + b), v = 0.8660254f * (g - b);
+  return std::sqrt(u * u + v * v);
+}
+
+// Bilinear chroma at (x, y); -1 off the image.
+double ChromaAt(const cv::Mat& bgr, double x, double y) {
+  if (x < 0 || y < 0 || x >= bgr.cols - 1 || y >= bgr.rows - 1) return -1;
+  const int x0 = int(x), y0 = int(y);
+  const double fx = x - x0, fy = y - y0;
+  const uint8_t* a = bgr.ptr<uint8_t>(y0) + 3 * x0;
+  const uint8_t* c = bgr.ptr<uint8_t>(y0 + 1) + 3 * x0;
+  return (1 - fy) * ((1 - fx) * Chroma(a) + fx * Chroma(a + 3)) +
+         fy * ((1 - fx) * Chroma(c) + fx * Chroma(c + 3));
+}
+
+// The top in pixels with its axes: a point at t along its length and s across it.
+struct Frame {
+  cv::Point2d c, along, across;
+  double half_l = 0, half_w = 0;
+  explicit Frame(const TopInImage& t)
+      : c(t.centre), along(t.along), across(t.across), half_l(t.half_l), half_w(t.half_w) {}
+  cv::Point2d At(double t, double s) const { return c + t * along + s * across; }
+};
+
+// Mean chroma along the line at `at` (dir 0: a line across the length, at t = at; 1: across
+// the width, at s = at), `inset` pixels in from the top's sides; -1 when no sample is on the
+// image. se: the mean's standard error, a pixel of the line taken as one sample.
+double MeanOnLine(const cv::Mat& bgr, const Frame& top, int dir, double at, double inset,
+                  double* se = nullptr) {
+  const double reach = (dir == 0 ? top.half_w : top.half_l) - inset;
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (double s = -reach; s <= reach + 1e-9; s += 0.5) {
+    const cv::Point2d p = dir == 0 ? top.At(at, s) : top.At(s, at);
+    const double c = ChromaAt(bgr, p.x, p.y);
+    if (c >= 0) sum += c, sum2 += c * c, ++n;
+  }
+  if (n == 0) return -1;
+  const double mean = sum / n;
+  if (se) *se = std::sqrt(std::max(0.0, sum2 / n - mean * mean) / std::max(1.0, 0.5 * n));
+  return mean;
+}
+
+LineDip Dip(const cv::Mat& bgr, const Frame& top, int dir, double at, double px_per_m) {
+  const double inset = std::max(1.5, 0.0012 * px_per_m);
+  const double line = kLine * px_per_m, near = kSideNear * px_per_m, far = kSideFar * px_per_m;
+  double on = 1e30, on_se = 0;
+  for (double d = -line; d <= line + 1e-9; d += 0.25) {
+    double se = 0;
+    const double v = MeanOnLine(bgr, top, dir, at + d, inset, &se);
+    if (v < 0) return {};
+    if (v < on) on = v, on_se = se;
+  }
+  double sides[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    int n = 0;
+    for (double d = near; d <= far + 1e-9; d += 0.5) {
+      const double v = MeanOnLine(bgr, top, dir, at + (k ? d : -d), inset);
+      if (v >= 0) sides[k] += v, ++n;
+    }
+    if (n == 0) return {};
+    sides[k] /= n;
+  }
+  const double level = 0.5 * (sides[0] + sides[1]);
+  if (level <= 0) return {};
+  return {(std::min(sides[0], sides[1]) - on) / level, on_se / level};
+}
+
+bool InFamily(const std::vector<FamilyMember>& family, const std::string& name) {
+  return std::any_of(family.begin(), family.end(),
+                     [&](const FamilyMember& m) { return m.name == name; });
+}
+
+std::string SizeName(int a, int b) {
+  return std::to_string(std::min(a, b)) + "x" + std::to_string(std::max(a, b));
+}
+
+}  // namespace
+
+cv::Point2d ImageDirection(const CameraModel& camera, const Eigen::Vector3d& p_B,
+                           const Eigen::Vector2d& dir_B, const cv::Point2d& fallback) {
+  const Eigen::Vector3d step(0.01 * dir_B.x(), 0.01 * dir_B.y(), 0);  // 1 cm
+  const auto p = camera.Project(p_B), q = camera.Project(p_B + step);
+  if (!p || !q) return fallback;
+  const cv::Point2d d(q->x() - p->x(), q->y() - p->y());
+  const double n = std::hypot(d.x, d.y);
+  return n > 0 ? d / n : fallback;
+}
+
+TopInImage TopOf(const Brick& b, double px_per_m, const CameraModel* camera) {
+  TopInImage t;
+  t.centre = {b.u, b.v};
+  const double a = b.angle_deg * CV_PI / 180.0;
+  t.along = {std::cos(a), std::sin(a)};
+  t.across = {-std::sin(a), std::cos(a)};
+  if (camera && b.has_pose) {
+    const Eigen::Vector2d d(std::cos(b.yaw), std::sin(b.yaw));
+    t.along = ImageDirection(*camera, b.centre_B, d, t.along);
+    t.across = ImageDirection(*camera, b.centre_B, {-d.y(), d.x()}, t.across);
+  }
+  const bool measured = b.has_pose && px_per_m > 0 && b.length > 0;
+  t.half_l = 0.5 * (measured ? b.length * px_per_m : b.length_px);
+  t.half_w = 0.5 * (measured ? b.width * px_per_m : b.width_px);
+  return t;
+}
+
+std::vector<LineDip> StripLineDips(const cv::Mat& bgr, const TopInImage& t, int dir, int n,
+                                   double px_per_m) {
+  if (bgr.type() != CV_8UC3 || n < 2 || px_per_m <= 0) return {};
+  const Frame top(t);
+  const double half = dir == 0 ? t.half_l : t.half_w;
+  std::vector<LineDip> dips;
+  for (int k = 1; k < n; ++k) {
+    dips.push_back(Dip(bgr, top, dir, -half + 2 * half * k / n, px_per_m));
+    if (std::isnan(dips.back().dip)) return {};
+  }
+  return dips;
+}
+
+double SeamScore(const std::vector<LineDip>& dips, const std::vector<int>& cuts, double* se) {
+  double on = 1e9, on_se = 0, off = -1e9, off_se = 0;
+  for (size_t i = 0; i < dips.size(); ++i) {
+    const bool cut = std::find(cuts.begin(), cuts.end(), int(i + 1)) != cuts.end();
+    if (cut && dips[i].dip < on) on = dips[i].dip, on_se = dips[i].se;
+    if (!cut && dips[i].dip > off) off = dips[i].dip, off_se = dips[i].se;
+  }
+  if (off < -1e8) off = 0, off_se = 0;
+  if (se) *se = std::hypot(on_se, off_se);
+  return on - off;
+}
+
+std::optional<SeamCut> FindFamilySeam(const cv::Mat& bgr, const Brick& b, double px_per_m,
+                                      const std::vector<FamilyMember>& family) {
+  if (b.size.empty()) return std::nullopt;
+  const BrickSize& size = BrickSizeByName(b.size);
+  // Only cuts across the length: a line is read against the other lines of its direction
+  // (the light falls along one direction's stud gaps and across the other's, and shades them
+  // unlike), and a width has one line at most. Not a cut one stud from an end, and not a
+  // brick one stud wide: on the kept clutter frames those cuts were all false (every cut of
+  // a 1x4 into two 1x2, which that scene does not hold; the false detections 72 -> 55 from
+  // colour, none found fewer, without cuts next to an end).
+  const int n = size.studs_l;
+  if (n < 4 || size.studs_w < 2) return std::nullopt;
+  const TopInImage top = TopOf(b, px_per_m);
+  const std::vector<LineDip> dips = StripLineDips(bgr, top, 0, n, px_per_m);
+  if (dips.empty()) return std::nullopt;
+  std::optional<SeamCut> best;
+  double best_se = 0;
+  for (int k = 2; k + 2 <= n; ++k) {
+    const std::string first = SizeName(size.studs_w, k), second = SizeName(size.studs_w, n - k);
+    if (!InFamily(family, first) || !InFamily(family, second)) continue;
+    double se = 0;
+    const double score = SeamScore(dips, {k}, &se);
+    if (dips[k - 1].dip < kMinDip || (best && score <= best->score)) continue;
+    const Frame f(top);
+    const double at = -top.half_l + 2 * top.half_l * k / n, reach = 2 * (top.half_l + top.half_w);
+    best = SeamCut{f.At(at, -reach), f.At(at, reach), first, second, score};
+    best_se = se;
+  }
+  if (!best || best->score < kMargin || best->score < kZ * best_se) return std::nullopt;
+  return best;
+}
+
+}  // namespace brickkit::perception

@@ -1,0 +1,172 @@
+// Bricks of one colour touching end to end in a line, 0.4 mm apart as the scenes' clusters,
+// settled in MuJoCo and rendered (OSMesa) by a camera whose pixels integrate their area (4 x 4
+// samples each), then detected: the seams between them decide what the outline alone cannot.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "brickkit/brick_family.hpp"
+#include "brickkit/offscreen_renderer.hpp"
+#include "brickkit/perception.hpp"
+#include "brickkit/scene.hpp"
+#include "brickkit/sim_world.hpp"
+#include "test_util.hpp"
+
+namespace brickkit {
+namespace {
+
+constexpr double kGap = 0.0004;  // m
+constexpr int kSupersample = 4;
+
+// A scene's first bricks (of its world at seed), all of the first one's colour, resized to
+// `sizes`; the others left out. Lay() puts them end to end along a direction, the line
+// centred where the first brick was, and detects them.
+class LineOfBricks {
+ public:
+  LineOfBricks(const std::vector<std::string>& sizes, const std::string& scene = "demo1_simple",
+               uint64_t seed = 1)
+      : sizes_(sizes) {
+    World w = GenerateWorld(LoadSceneSpec(testing::SourcePath("scenes/" + scene + ".yaml")), seed);
+    w.scene.camera.supersample = kSupersample;
+    EXPECT_GE(w.bricks.size(), sizes.size());
+    w.bricks.resize(sizes.size());
+    for (size_t i = 0; i < sizes.size(); ++i) {
+      w.bricks[i].size = BrickSizeByName(sizes[i]);
+      w.bricks[i].colour = w.bricks[0].colour;
+    }
+    colour_ = w.bricks[0].colour;
+    mid_ = w.bricks[0].position;
+    sim_ = std::make_unique<SimWorld>(w);
+    renderer_ = std::make_unique<OffscreenRenderer>(sim_->model(), sim_->camera().width,
+                                                    sim_->camera().height, kSupersample);
+  }
+
+  struct Seen {
+    std::vector<Eigen::Vector3d> centres;  // truth, as settled
+    std::vector<Brick> bricks;             // detections of their colour near the line
+  };
+
+  Seen Lay(double yaw) {
+    double total = kGap * (sizes_.size() - 1);
+    for (const std::string& s : sizes_) total += BrickSizeByName(s).length;
+    const Eigen::Vector3d dir(std::cos(yaw), std::sin(yaw), 0);
+    double at = -0.5 * total;
+    for (size_t i = 0; i < sizes_.size(); ++i) {
+      const double l = BrickSizeByName(sizes_[i]).length;
+      const Eigen::Vector3d c = mid_ + (at + 0.5 * l) * dir;
+      sim_->MoveBrick(int(i), {c.x(), c.y(), 0.5 * kBrickHeight + 0.0005}, yaw);
+      at += l + kGap;
+    }
+    sim_->Settle();
+    Seen out;
+    for (size_t i = 0; i < sizes_.size(); ++i)
+      out.centres.push_back(sim_->brick(int(i)).pose.translation());
+    cv::Mat bgr, depth;
+    renderer_->Render(sim_->model(), sim_->data(), sim_->camera_id(), &bgr, &depth);
+    const CameraModel camera = sim_->camera();
+    for (const Brick& b : Perception().Detect(bgr, &camera, depth).bricks) {
+      if (b.colour == colour_ && b.has_pose &&
+          (b.centre_B - mid_).head<2>().norm() < 0.5 * total + 0.03)
+        out.bricks.push_back(b);
+    }
+    return out;
+  }
+
+  // Whether each brick of the line is detected once, of its size, its centre within 2 mm.
+  bool EachBrickSeen(const Seen& s) const {
+    if (s.bricks.size() != sizes_.size()) return false;
+    for (size_t i = 0; i < sizes_.size(); ++i) {
+      bool found = false;
+      for (const Brick& b : s.bricks) {
+        found =
+            found || (b.size == sizes_[i] && (b.centre_B - s.centres[i]).head<2>().norm() < 0.002);
+      }
+      if (!found) return false;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<std::string> sizes_;
+  std::string colour_;
+  Eigen::Vector3d mid_;
+  std::unique_ptr<SimWorld> sim_;
+  std::unique_ptr<OffscreenRenderer> renderer_;
+};
+
+// n turns over a half turn (a top's lines repeat after one).
+std::vector<double> Turns(int n) {
+  std::vector<double> yaws;
+  for (int i = 0; i < n; ++i) yaws.push_back(0.05 + M_PI * i / n);
+  return yaws;
+}
+
+std::string Describe(const std::vector<std::string>& sizes, double yaw) {
+  std::string s;
+  for (const std::string& n : sizes) s += (s.empty() ? "" : " + ") + n;
+  return s + " at yaw " + std::to_string(yaw);
+}
+
+TEST(Seams, AFamilyBrickAloneIsNotCut) {
+  // demo1's light, and two of the lighting family's low lights, whose studs shade the lines
+  // between them unevenly (read without the lines' spread, kZ = 0 in seam_cut.cpp, a 2x4 at
+  // yaw 2.80 under seed 7004's and a 2x6 at yaw 3.00 under seed 16003's are cut).
+  struct Case {
+    std::string scene;
+    uint64_t seed;
+    int turns;
+    std::vector<std::string> sizes;
+  };
+  for (const Case& c :
+       {Case{"demo1_simple", 1, 8, {"2x4", "2x6"}}, Case{"lighting", 7004, 16, {"2x4"}},
+        Case{"lighting", 16003, 16, {"2x6"}}}) {
+    for (const std::string& size : c.sizes) {
+      LineOfBricks line({size}, c.scene, c.seed);
+      for (const double yaw : Turns(c.turns)) {
+        EXPECT_TRUE(line.EachBrickSeen(line.Lay(yaw)))
+            << c.scene << " seed " << c.seed << ", " << Describe({size}, yaw);
+      }
+    }
+  }
+}
+
+TEST(Seams, TwoBricksInLineThatMakeAFamilyBrickAreSeenApartWhereTheSeamShows) {
+  // Under demo1's light the seam shows at some turns only (the gap is seen into at a slant:
+  // a side face, lit or not, or the table); elsewhere the pair reads as the one larger brick,
+  // as the outline says, never as bricks of other sizes. Seen apart at 4 and 3 of the 8 turns
+  // (with no seams read, 0 and 1).
+  for (const std::vector<std::string>& sizes :
+       std::vector<std::vector<std::string>>{{"2x2", "2x2"}, {"2x2", "2x4"}}) {
+    LineOfBricks line(sizes);
+    int apart = 0;
+    for (const double yaw : Turns(8)) {
+      const LineOfBricks::Seen s = line.Lay(yaw);
+      if (line.EachBrickSeen(s)) {
+        ++apart;
+        continue;
+      }
+      const std::string whole = sizes[1] == "2x2" ? "2x4" : "2x6";
+      ASSERT_EQ(s.bricks.size(), 1u) << Describe(sizes, yaw);
+      EXPECT_EQ(s.bricks[0].size, whole) << Describe(sizes, yaw);
+    }
+    EXPECT_GE(apart, 2) << sizes[0] + " + " + sizes[1] << ": seen apart at " << apart
+                        << " of 8 turns";
+  }
+}
+
+TEST(Seams, ARowOfBricksIsReadInTheOrderItsSeamsShow) {
+  // A 2x4 and a 2x3, or a 2x3 and a 2x4: the same outline, 2 x 7 studs, no family brick.
+  for (const std::vector<std::string>& sizes :
+       std::vector<std::vector<std::string>>{{"2x4", "2x3"}, {"2x3", "2x4"}}) {
+    LineOfBricks line(sizes);
+    for (const double yaw : Turns(8)) {
+      EXPECT_TRUE(line.EachBrickSeen(line.Lay(yaw))) << Describe(sizes, yaw);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace brickkit
