@@ -24,6 +24,10 @@ constexpr double kSideNear = 0.0016, kSideFar = 0.0032;  // m
 //   lighting at 1 sample a pixel:  38/20, 25/6, 23/4, 22/1 (21/1)
 //   clutter matched at 4 samples: 2253, 2248, 2246, 2242 (2236); at 1: 2245, 2240, 2231, 2228
 constexpr double kMinDip = 0.04, kMargin = 0.04, kZ = 2.0;
+// Lines are sampled every kStep px (bilinear). Against 0.5 px: the same detections on the kept
+// frames but for a few either way (clutter matched 2231 -> 2232 from colour, 2246 -> 2245
+// at four samples), a third fewer samples; at 1 px one of the rows in Seams.* is misread.
+constexpr double kStep = 0.75;
 
 // Chroma of a BGR pixel: the length of its colour off the grey axis.
 float Chroma(const uint8_t* p) {
@@ -32,16 +36,31 @@ float Chroma(const uint8_t* p) {
   return std::sqrt(u * u + v * v);
 }
 
-// Bilinear chroma at (x, y); -1 off the image.
-double ChromaAt(const cv::Mat& bgr, double x, double y) {
-  if (x < 0 || y < 0 || x >= bgr.cols - 1 || y >= bgr.rows - 1) return -1;
-  const int x0 = int(x), y0 = int(y);
-  const double fx = x - x0, fy = y - y0;
-  const uint8_t* a = bgr.ptr<uint8_t>(y0) + 3 * x0;
-  const uint8_t* c = bgr.ptr<uint8_t>(y0 + 1) + 3 * x0;
-  return (1 - fy) * ((1 - fx) * Chroma(a) + fx * Chroma(a + 3)) +
-         fy * ((1 - fx) * Chroma(c) + fx * Chroma(c + 3));
-}
+// The chroma of the pixels of a region of the image (each pixel's once, for the many samples
+// between them).
+struct ChromaPatch {
+  cv::Point origin;
+  cv::Mat_<float> c;
+  ChromaPatch(const cv::Mat& bgr, const cv::Rect& region) : origin(region.tl()) {
+    c.create(region.height, region.width);
+    for (int y = 0; y < region.height; ++y) {
+      const uint8_t* p = bgr.ptr<uint8_t>(region.y + y) + 3 * region.x;
+      float* o = c[y];
+      for (int x = 0; x < region.width; ++x, p += 3) o[x] = Chroma(p);
+    }
+  }
+  // Bilinear chroma at image point (x, y); -1 off the region.
+  double At(double x, double y) const {
+    x -= origin.x, y -= origin.y;
+    if (x < 0 || y < 0 || x >= c.cols - 1 || y >= c.rows - 1) return -1;
+    const int x0 = int(x), y0 = int(y);
+    const double fx = x - x0, fy = y - y0;
+    const float* a = c[y0];
+    const float* b = c[y0 + 1];
+    return (1 - fy) * ((1 - fx) * a[x0] + fx * a[x0 + 1]) +
+           fy * ((1 - fx) * b[x0] + fx * b[x0 + 1]);
+  }
+};
 
 // The top in pixels with its axes: a point at t along its length and s across it.
 struct Frame {
@@ -55,29 +74,29 @@ struct Frame {
 // Mean chroma along the line at `at` (dir 0: a line across the length, at t = at; 1: across
 // the width, at s = at), `inset` pixels in from the top's sides; -1 when no sample is on the
 // image. se: the mean's standard error, a pixel of the line taken as one sample.
-double MeanOnLine(const cv::Mat& bgr, const Frame& top, int dir, double at, double inset,
+double MeanOnLine(const ChromaPatch& chroma, const Frame& top, int dir, double at, double inset,
                   double* se = nullptr) {
   const double reach = (dir == 0 ? top.half_w : top.half_l) - inset;
   double sum = 0, sum2 = 0;
   int n = 0;
-  for (double s = -reach; s <= reach + 1e-9; s += 0.5) {
+  for (double s = -reach; s <= reach + 1e-9; s += kStep) {
     const cv::Point2d p = dir == 0 ? top.At(at, s) : top.At(s, at);
-    const double c = ChromaAt(bgr, p.x, p.y);
+    const double c = chroma.At(p.x, p.y);
     if (c >= 0) sum += c, sum2 += c * c, ++n;
   }
   if (n == 0) return -1;
   const double mean = sum / n;
-  if (se) *se = std::sqrt(std::max(0.0, sum2 / n - mean * mean) / std::max(1.0, 0.5 * n));
+  if (se) *se = std::sqrt(std::max(0.0, sum2 / n - mean * mean) / std::max(1.0, kStep * n));
   return mean;
 }
 
-LineDip Dip(const cv::Mat& bgr, const Frame& top, int dir, double at, double px_per_m) {
+LineDip Dip(const ChromaPatch& chroma, const Frame& top, int dir, double at, double px_per_m) {
   const double inset = std::max(1.5, 0.0012 * px_per_m);
   const double line = kLine * px_per_m, near = kSideNear * px_per_m, far = kSideFar * px_per_m;
   double on = 1e30, on_se = 0;
   for (double d = -line; d <= line + 1e-9; d += 0.25) {
     double se = 0;
-    const double v = MeanOnLine(bgr, top, dir, at + d, inset, &se);
+    const double v = MeanOnLine(chroma, top, dir, at + d, inset, &se);
     if (v < 0) return {};
     if (v < on) on = v, on_se = se;
   }
@@ -85,7 +104,7 @@ LineDip Dip(const cv::Mat& bgr, const Frame& top, int dir, double at, double px_
   for (int k = 0; k < 2; ++k) {
     int n = 0;
     for (double d = near; d <= far + 1e-9; d += 0.5) {
-      const double v = MeanOnLine(bgr, top, dir, at + (k ? d : -d), inset);
+      const double v = MeanOnLine(chroma, top, dir, at + (k ? d : -d), inset);
       if (v >= 0) sides[k] += v, ++n;
     }
     if (n == 0) return {};
@@ -138,10 +157,21 @@ std::vector<LineDip> StripLineDips(const cv::Mat& bgr, const TopInImage& t, int 
                                    double px_per_m) {
   if (bgr.type() != CV_8UC3 || n < 2 || px_per_m <= 0) return {};
   const Frame top(t);
+  // Every sample lies within the top, or up to kLine + kSideFar past a line.
+  const double reach = (kLine + kSideFar) * px_per_m + 2;
+  const double hx = std::abs(t.along.x) * t.half_l + std::abs(t.across.x) * t.half_w + reach;
+  const double hy = std::abs(t.along.y) * t.half_l + std::abs(t.across.y) * t.half_w + reach;
+  const cv::Rect region =
+      cv::Rect(
+          cv::Point(int(std::floor(t.centre.x - hx)), int(std::floor(t.centre.y - hy))),
+          cv::Point(int(std::ceil(t.centre.x + hx)) + 1, int(std::ceil(t.centre.y + hy)) + 1)) &
+      cv::Rect(0, 0, bgr.cols, bgr.rows);
+  if (region.width < 2 || region.height < 2) return {};
+  const ChromaPatch chroma(bgr, region);
   const double half = dir == 0 ? t.half_l : t.half_w;
   std::vector<LineDip> dips;
   for (int k = 1; k < n; ++k) {
-    dips.push_back(Dip(bgr, top, dir, -half + 2 * half * k / n, px_per_m));
+    dips.push_back(Dip(chroma, top, dir, -half + 2 * half * k / n, px_per_m));
     if (std::isnan(dips.back().dip)) return {};
   }
   return dips;
