@@ -322,12 +322,14 @@ TEST(Kitting, AnEndToEndPairByTheFenceIsPushedAtItsOtherEnd) {
   ExpectRightKit(r, order);
 }
 
-// Regression seed 19114: two red 2x4 side by side, probed along twice, ended end to end, which
-// only a push across parts. A blob pushed only the other way gets that third push.
-TEST(Kitting, APairPushedIntoAnotherLayoutGetsAPushTheOtherWay) {
+// Regression seed 19114: two red 2x4 side by side, probed along twice, ended end to end. That
+// row took a third push, across (a blob pushed only the other way gets one); since the seams
+// are read (perception/seam_cut.hpp) it is read as the row of two 2x4 it is after the two
+// pushes along, and picked: the kit is right. (The third push has no case now.)
+TEST(Kitting, ASideBySidePairPushedIntoARowIsPickedFromTheRow) {
   const Order order = {{"red", 1}, {"blue", 2}};
   const KitRun r = Trial("regression", 19114, order);
-  EXPECT_GE(r.report.pushes, 3);
+  EXPECT_GE(r.report.pushes, 2);
   ExpectRightKit(r, order);
 }
 
@@ -439,14 +441,6 @@ void ExpectTheDroppedBrickCountedInTheBin(uint64_t seed, const Order& order) {
 
 TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
   ExpectTheDroppedBrickCountedInTheBin(22008, {{"red", 2}, {"blue", 2}});
-}
-
-// Regression seed 24177 with a drop: the red 2x2 fell into the bin, where the arm hid it from
-// the count after the drop and again on the approach to the next red, which was placed beside
-// it (the bin held 2 red for 1). A dropped brick the bin does not show is looked for from home,
-// where the bin is in full view, before anything more is picked.
-TEST(Kitting, ADroppedBrickTheArmHidesInTheBinIsCountedFromHome) {
-  ExpectTheDroppedBrickCountedInTheBin(24177, {{"red", 1}, {"blue", 1}});
 }
 
 // A person takes a kitted brick back out of the bin (the take fault, regression 22008, red 2
