@@ -81,6 +81,10 @@ class KitController {
   // Where blobs were pushed, and about where each went if it moved whole.
   std::vector<Eigen::Vector2d> Probed() const;
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
+  // A frame newer than the last one captured: one that is not (a camera repeating itself) is
+  // captured again, up to kStaleRetries times kStaleWait apart; a camera still repeating
+  // itself then is a fault (BackendError).
+  Frame CaptureFresh();
   bool HazardIn(const Frame& frame) const;
   bool InBin(const Eigen::Vector2d& xy) const;
   // Whether the last frame's depth puts every point around pixel (u, v) on the bin itself: its
@@ -142,6 +146,7 @@ class KitController {
   };
   std::vector<Push> pushes_;
   Frame last_frame_;
+  std::optional<double> last_timestamp_s_;  // of the last frame captured
   int frame_index_ = 0;
   bool cobot_ = false;
   std::ostream* progress_ = nullptr;  // KitRunOptions::progress of the run

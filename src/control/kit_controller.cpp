@@ -64,8 +64,30 @@ KitController::KitController(Backend backend, const Chain& chain, CellConfig cel
       perception_(std::move(perception)),
       wait_(std::move(wait)) {}
 
+// A frame that is no newer than the last shows the cell as it was before: the bin before the
+// last release, a brick already taken (regression 22019 with a freeze: the two frames after
+// the first pick repeated the first, which showed the bin empty; the pick had taken a red 2x4
+// with the red 1x4 beside it, and a third red was placed for an order of two). It is taken
+// again while the camera catches up; 1 s of the same frame is a fault of the camera.
+constexpr int kStaleRetries = 10;
+constexpr double kStaleWait = 0.1;  // s
+
+Frame KitController::CaptureFresh() {
+  Frame f = backend_.camera->Capture();
+  for (int retry = 0; last_timestamp_s_ && f.timestamp_s <= *last_timestamp_s_; ++retry) {
+    if (retry == kStaleRetries)
+      throw BackendError("camera: the same frame for " +
+                         std::to_string(kStaleRetries * kStaleWait) +
+                         " s (its timestamp no newer than the last)");
+    wait_(kStaleWait);
+    f = backend_.camera->Capture();
+  }
+  last_timestamp_s_ = f.timestamp_s;
+  return f;
+}
+
 DetectionResult KitController::Perceive(const KitRunOptions& options, const std::string& tag) {
-  last_frame_ = backend_.camera->Capture();
+  last_frame_ = CaptureFresh();
   DetectionResult result = perception_.Detect(last_frame_);
   if (options.observer != nullptr)
     options.observer->OnFrame(tag, last_frame_, backend_.arm->state().q, &result);
@@ -164,7 +186,7 @@ bool KitController::ClearOfPeople(const Frame& seen, const KitRunOptions& option
   const double stop_start = backend_.arm->state().time_s;
   while (backend_.arm->state().time_s - stop_start < cell_.wait_s) {
     wait_(0.25);
-    const Frame look = backend_.camera->Capture();
+    const Frame look = CaptureFresh();
     const bool still = HazardIn(look);
     if (options.observer != nullptr) {
       options.observer->OnFrame("hazard", look, backend_.arm->state().q, nullptr);

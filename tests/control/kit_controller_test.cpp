@@ -27,7 +27,8 @@ struct KitRun {
 };
 
 KitRun Kit(const std::string& scene, uint64_t seed, const Order& order,
-           const std::string& fault = "", bool cobot = false, int reconnect_attempts = 2) {
+           const std::string& fault = "", bool cobot = false, int reconnect_attempts = 2,
+           int fault_frames = 0) {
   const SceneSpec spec = LoadSceneSpec(SourcePath("scenes/" + scene + ".yaml"));
   CellConfig cell = LoadCellConfig(SourcePath("config/cell.yaml"));
   ApplyLayout(spec, &cell);
@@ -38,6 +39,7 @@ KitRun Kit(const std::string& scene, uint64_t seed, const Order& order,
   std::optional<FaultSpec> f;
   if (!fault.empty()) {
     f = ParseFault(fault);
+    if (fault_frames > 0) f->count = fault_frames;
     FaultInjector::PrepareScene(*f, {"red"}, seed, &world);
   }
   SimCell sim(GenerateWorld(world, seed), chain);
@@ -441,6 +443,29 @@ void ExpectTheDroppedBrickCountedInTheBin(uint64_t seed, const Order& order) {
 
 TEST(Kitting, ABrickSeenToFallInIsCountedAndNotReplaced) {
   ExpectTheDroppedBrickCountedInTheBin(22008, {{"red", 2}, {"blue", 2}});
+}
+
+// Regression seed 22019 with a freeze: the two frames after the first pick repeated the one
+// before it, which showed the bin empty and the red 1x4 still beside a red 2x4. The pick had
+// taken the 2x4 with the 1x4, and a third red was placed for an order of two (the bin's count
+// at the end said so). A frame no newer than the last is taken again: the fresh one shows
+// what came up, and it is put back.
+TEST(Kitting, AStaleFrameIsTakenAgainBeforeItIsBelieved) {
+  const Order order = {{"red", 2}, {"blue", 2}};
+  const KitRun r = Trial("regression", 22019, order, "freeze");
+  ASSERT_TRUE(Warned(r.report, "stale frame")) << "no stale frame: pick another case";
+  ExpectRightKit(r, order);
+}
+
+// A camera repeating its frame for more than a second is a fault of the camera: the run stops
+// (exit 3 from the command line) rather than act on what it showed.
+TEST(Kitting, ACameraRepeatingItsFrameForASecondStopsTheRun) {
+  try {
+    Kit("regression", 22019, {{"red", 2}, {"blue", 2}}, "freeze:2", false, 2, 100);
+    FAIL() << "the run went on with a frozen camera";
+  } catch (const BackendError& e) {
+    EXPECT_NE(std::string(e.what()).find("the same frame"), std::string::npos) << e.what();
+  }
 }
 
 // A person takes a kitted brick back out of the bin (the take fault, regression 22008, red 2
