@@ -634,18 +634,31 @@ std::vector<RowPiece> SeamChosenRow(const BlobContext& ctx, const Brick& top_bri
   top.along = ImageDirection(*ctx.camera, top_brick.centre_B, axis_B, top.along);
   top.across =
       ImageDirection(*ctx.camera, top_brick.centre_B, {-axis_B.y(), axis_B.x()}, top.across);
+  // A piece's studs along the row, from its family name ("2x3" laid along: 3); none for a
+  // member otherwise named.
+  auto studs_along = [&](const RowPiece& p) -> int {
+    const std::optional<std::pair<int, int>> studs = StudsOf(p.name);
+    if (!studs) return 0;
+    for (const FamilyMember& f : ctx.config->family) {
+      if (f.name == p.name)
+        return std::abs(p.along - f.length) < 1e-9 ? studs->second : studs->first;
+    }
+    return 0;
+  };
   std::vector<double> scores, ses;
   for (const Row& row : rows) {
     const bool across = row.pieces.front().across_axis;
-    const double span = across ? top_brick.width : top_brick.length;
-    const int n = int(std::lround((span + 0.0002) / kStudPitch));
     std::vector<int> cuts;
-    int at = 0;
-    for (size_t j = 0; j + 1 < row.pieces.size(); ++j)
-      cuts.push_back(at += int(std::lround((row.pieces[j].along + 0.0002) / kStudPitch)));
+    int n = 0;
+    for (size_t j = 0; j < row.pieces.size(); ++j) {
+      const int k = studs_along(row.pieces[j]);
+      if (k == 0) return rows.front().pieces;
+      n += k;
+      if (j + 1 < row.pieces.size()) cuts.push_back(n);
+    }
     const std::vector<LineDip> dips =
         StripLineDips(ctx.bgr, top, across ? 1 : 0, n, ctx.scale->px_per_m);
-    if (dips.empty() || cuts.back() >= n) return rows.front().pieces;
+    if (dips.empty()) return rows.front().pieces;
     double se = 0;
     scores.push_back(SeamScore(dips, cuts, &se));
     ses.push_back(se);

@@ -2,8 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-
-#include "brickkit/brick_family.hpp"
+#include <cstdio>
 
 namespace brickkit::perception {
 
@@ -189,25 +188,33 @@ double SeamScore(const std::vector<LineDip>& dips, const std::vector<int>& cuts,
   return on - off;
 }
 
+std::optional<std::pair<int, int>> StudsOf(const std::string& name) {
+  int w = 0, l = 0, used = 0;
+  if (std::sscanf(name.c_str(), "%dx%d%n", &w, &l, &used) != 2 || used != int(name.size()) ||
+      w < 1 || l < w)
+    return std::nullopt;
+  return std::make_pair(w, l);
+}
+
 std::optional<SeamCut> FindFamilySeam(const cv::Mat& bgr, const Brick& b, double px_per_m,
                                       const std::vector<FamilyMember>& family) {
-  if (b.size.empty()) return std::nullopt;
-  const BrickSize& size = BrickSizeByName(b.size);
+  const std::optional<std::pair<int, int>> studs = StudsOf(b.size);
+  if (!studs) return std::nullopt;
   // Only cuts across the length: a line is read against the other lines of its direction
   // (the light falls along one direction's stud gaps and across the other's, and shades them
   // unlike), and a width has one line at most. Not a cut one stud from an end, and not a
   // brick one stud wide: on the kept clutter frames those cuts were all false (every cut of
   // a 1x4 into two 1x2, which that scene does not hold; the false detections 72 -> 55 from
   // colour, none found fewer, without cuts next to an end).
-  const int n = size.studs_l;
-  if (n < 4 || size.studs_w < 2) return std::nullopt;
+  const auto [studs_w, n] = *studs;
+  if (n < 4 || studs_w < 2) return std::nullopt;
   const TopInImage top = TopOf(b, px_per_m);
   const std::vector<LineDip> dips = StripLineDips(bgr, top, 0, n, px_per_m);
   if (dips.empty()) return std::nullopt;
   std::optional<SeamCut> best;
   double best_se = 0;
   for (int k = 2; k + 2 <= n; ++k) {
-    const std::string first = SizeName(size.studs_w, k), second = SizeName(size.studs_w, n - k);
+    const std::string first = SizeName(studs_w, k), second = SizeName(studs_w, n - k);
     if (!InFamily(family, first) || !InFamily(family, second)) continue;
     double se = 0;
     const double score = SeamScore(dips, {k}, &se);

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "brickkit/brick.hpp"
@@ -58,6 +59,10 @@ std::vector<LineDip> StripLineDips(const cv::Mat& bgr, const TopInImage& top, in
 // se: that figure's standard error.
 double SeamScore(const std::vector<LineDip>& dips, const std::vector<int>& cuts, double* se);
 
+// The studs across and along a family member named "WxL" (W <= L), or nothing for any other
+// name (a configured family may name its members as it likes).
+std::optional<std::pair<int, int>> StudsOf(const std::string& name);
+
 // A cut of a brick's top into two family bricks, as a line in image pixels.
 struct SeamCut {
   cv::Point2d a, b;           // the line's ends, beyond the top's sides
@@ -65,7 +70,8 @@ struct SeamCut {
   double score = 0;           // SeamScore of the cut
 };
 
-// The stud-gap line across brick b's length (b.size a family member) that is the seam
+// The stud-gap line across brick b's length (b.size a family member named by its studs) that
+// is the seam
 // between two family bricks, or nothing: it cuts the top into two family bricks, neither
 // one stud long, and it dips at least kMinDip and, by kMargin and by kZ standard errors,
 // more than every other stud-gap line of the top.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "brickkit/brick_family.hpp"
@@ -27,8 +28,8 @@ constexpr int kSupersample = 4;
 class LineOfBricks {
  public:
   LineOfBricks(const std::vector<std::string>& sizes, const std::string& scene = "demo1_simple",
-               uint64_t seed = 1)
-      : sizes_(sizes) {
+               uint64_t seed = 1, PerceptionConfig config = DefaultPerceptionConfig())
+      : sizes_(sizes), config_(std::move(config)) {
     World w = GenerateWorld(LoadSceneSpec(testing::SourcePath("scenes/" + scene + ".yaml")), seed);
     w.scene.camera.supersample = kSupersample;
     EXPECT_GE(w.bricks.size(), sizes.size());
@@ -67,7 +68,7 @@ class LineOfBricks {
     cv::Mat bgr, depth;
     renderer_->Render(sim_->model(), sim_->data(), sim_->camera_id(), &bgr, &depth);
     const CameraModel camera = sim_->camera();
-    for (const Brick& b : Perception().Detect(bgr, &camera, depth).bricks) {
+    for (const Brick& b : Perception(config_).Detect(bgr, &camera, depth).bricks) {
       if (b.colour == colour_ && b.has_pose &&
           (b.centre_B - mid_).head<2>().norm() < 0.5 * total + 0.03)
         out.bricks.push_back(b);
@@ -75,14 +76,15 @@ class LineOfBricks {
     return out;
   }
 
-  // Whether each brick of the line is detected once, of its size, its centre within 2 mm.
-  bool EachBrickSeen(const Seen& s) const {
+  // Whether each brick of the line is detected once, of its size (or the name given), its
+  // centre within 2 mm.
+  bool EachBrickSeen(const Seen& s, const std::vector<std::string>& names = {}) const {
     if (s.bricks.size() != sizes_.size()) return false;
     for (size_t i = 0; i < sizes_.size(); ++i) {
       bool found = false;
       for (const Brick& b : s.bricks) {
-        found =
-            found || (b.size == sizes_[i] && (b.centre_B - s.centres[i]).head<2>().norm() < 0.002);
+        const std::string& name = names.empty() ? sizes_[i] : names[i];
+        found = found || (b.size == name && (b.centre_B - s.centres[i]).head<2>().norm() < 0.002);
       }
       if (!found) return false;
     }
@@ -91,6 +93,7 @@ class LineOfBricks {
 
  private:
   std::vector<std::string> sizes_;
+  PerceptionConfig config_;
   std::string colour_;
   Eigen::Vector3d mid_;
   std::unique_ptr<SimWorld> sim_;
@@ -165,6 +168,19 @@ TEST(Seams, ARowOfBricksIsReadInTheOrderItsSeamsShow) {
     for (const double yaw : Turns(8)) {
       EXPECT_TRUE(line.EachBrickSeen(line.Lay(yaw))) << Describe(sizes, yaw);
     }
+  }
+}
+
+TEST(Seams, AFamilyNamedOtherwiseIsReadWithoutSeams) {
+  // A configured family may name its members as it likes: no studs are read from such names,
+  // and no seam either (nor does Detect fail on them).
+  PerceptionConfig config = DefaultPerceptionConfig();
+  config.family = {{"slab", 0.0318, 0.0158, 0.0096}, {"bar", 0.0238, 0.0158, 0.0096}};
+  LineOfBricks alone({"2x4"}, "demo1_simple", 1, config);
+  LineOfBricks row({"2x4", "2x3"}, "demo1_simple", 1, config);
+  for (const double yaw : Turns(2)) {
+    EXPECT_TRUE(alone.EachBrickSeen(alone.Lay(yaw), {"slab"})) << Describe({"2x4"}, yaw);
+    EXPECT_EQ(row.Lay(yaw).bricks.size(), 2u) << Describe({"2x4", "2x3"}, yaw);
   }
 }
 
