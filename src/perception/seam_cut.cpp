@@ -22,6 +22,8 @@ constexpr double kSideNear = 0.0016, kSideFar = 0.0032;  // m
 //   lighting at 4 samples a pixel: 22/8, 19/4, 19/3, 18/3 (without cuts 18/3)
 //   lighting at 1 sample a pixel:  38/20, 25/6, 23/4, 22/1 (21/1)
 //   clutter matched at 4 samples: 2253, 2248, 2246, 2242 (2236); at 1: 2245, 2240, 2231, 2228
+// (before the cut line's own dip was held to kZ errors as well: that took 2232/29 -> 2229/28
+// from colour at one sample, 2245/28 -> 2244/28 at four, lighting's 23/4 -> 21/2 at one).
 constexpr double kMinDip = 0.04, kMargin = 0.04, kZ = 2.0;
 // Lines are sampled every kStep px (bilinear). Against 0.5 px: the same detections on the kept
 // frames but for a few either way (clutter matched 2231 -> 2232 from colour, 2246 -> 2245
@@ -218,7 +220,11 @@ std::optional<SeamCut> FindFamilySeam(const cv::Mat& bgr, const Brick& b, double
     if (!InFamily(family, first) || !InFamily(family, second)) continue;
     double se = 0;
     const double score = SeamScore(dips, {k}, &se);
-    if (dips[k - 1].dip < kMinDip || (best && score <= best->score)) continue;
+    // The line itself a valley by kZ standard errors too: the other lines can be brighter
+    // than their sides (demo1 seed 1, a red 2x4 square to the pixels, read with depth: its
+    // lines -0.089, 0.065 +- 0.046, -0.065 would cut it, scoring 0.13 at 2.3 errors).
+    const double dip = dips[k - 1].dip;
+    if (dip < std::max(kMinDip, kZ * dips[k - 1].se) || (best && score <= best->score)) continue;
     const Frame f(top);
     const double at = -top.half_l + 2 * top.half_l * k / n, reach = 2 * (top.half_l + top.half_w);
     best = SeamCut{f.At(at, -reach), f.At(at, reach), first, second, score};

@@ -171,6 +171,25 @@ TEST(Seams, ARowOfBricksIsReadInTheOrderItsSeamsShow) {
   }
 }
 
+TEST(Seams, TheDemoScenesBricksAreAllReadWhole) {
+  // demo1 seed 1 (the README's demo) holds seven 2x4 and nothing else; a red one lies square
+  // to the pixels, where a stud gap's aliasing once read as a seam with depth.
+  const World w = GenerateWorld(LoadSceneSpec(testing::SourcePath("scenes/demo1_simple.yaml")), 1);
+  SimWorld sim(w);
+  sim.Settle();
+  OffscreenRenderer renderer(sim.model(), sim.camera().width, sim.camera().height);
+  cv::Mat bgr, depth;
+  renderer.Render(sim.model(), sim.data(), sim.camera_id(), &bgr, &depth);
+  const CameraModel camera = sim.camera();
+  for (const bool with_depth : {false, true}) {
+    const DetectionResult r = Perception().Detect(bgr, &camera, with_depth ? depth : cv::Mat());
+    EXPECT_EQ(r.bricks.size(), w.bricks.size()) << (with_depth ? "with depth" : "colour");
+    for (const Brick& b : r.bricks)
+      EXPECT_EQ(b.size, "2x4") << b.colour << " at " << b.u << ", " << b.v << " ("
+                               << (with_depth ? "with depth" : "colour") << ")";
+  }
+}
+
 TEST(Seams, AFamilyNamedOtherwiseIsReadWithoutSeams) {
   // A configured family may name its members as it likes: no studs are read from such names,
   // and no seam either (nor does Detect fail on them).
