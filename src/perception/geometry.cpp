@@ -551,9 +551,6 @@ struct RowPiece {
   bool across_axis = false;  // the row runs across the rectangle's long axis
 };
 
-// The row of 2 or 3 family members whose sides add up (with gaps) to one side of a length x
-// width rectangle while their other side matches the other, if it fits clearly better than
-// any single member (single_err: that member's relative error).
 // Rows of touching bricks whose lengths fit a top within kRowTie (relative) of the best are
 // told apart by their seams: the same pieces in another order fit exactly as well, and the
 // sides of a 2x4 and a 2x3 in a row differ from a 2x2, a 2x3 and a 2x2's by one gap, 0.4 mm

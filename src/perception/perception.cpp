@@ -305,10 +305,11 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
 // brick whose top shows the seam between two family bricks (see seam_cut.hpp), the two halves
 // of the part on either side of it are read instead, if both are the family bricks the cut
 // makes. Kept clutter frames 16000-21039, matched / false detections from colour, then with
-// depth: rendered at four samples a pixel 2214/28 -> 2246/28 and 2204/26 -> 2233/24; at one
-// 2225/28 -> 2231/29 and 2218/26 -> 2223/26 (there a pixel does not resolve the gap, and few
-// seams pass); the lighting frames' false detections 17/2 -> 19/3 at four, 21/1 -> 23/4 at
-// one. Unseen clutter 24000-24079 at four: 729/14 -> 742/13 from colour.
+// depth, against the rows' choice alone: rendered at four samples a pixel 2214/28 -> 2244/28
+// and 2204/26 -> 2231/22; at one 2225/28 -> 2229/28 and 2218/26 -> 2221/26 (there a pixel
+// does not resolve the gap, and few seams pass); the lighting frames' false detections
+// 17/2 -> 19/4 at four, 21/1 -> 21/2 at one. Unseen clutter 24000-24079 at four: 729/14 ->
+// 743/13 from colour.
 void CutAtFamilySeam(const perception::BlobContext& ctx, const std::string& colour,
                      const cv::Mat& part, const cv::Rect& box, size_t n_bricks, size_t n_rejected,
                      std::vector<std::vector<cv::Point>>& contours) {
