@@ -642,6 +642,14 @@ std::vector<RowPiece> SeamChosenRow(const BlobContext& ctx, const Brick& top_bri
     }
     return 0;
   };
+  // The lines' dips, read once for each direction and strip count (the rows of one top
+  // mostly share both: the same pieces in other orders).
+  struct Read {
+    bool across;
+    int n;
+    std::vector<LineDip> dips;
+  };
+  std::vector<Read> read;
   std::vector<double> scores, ses;
   for (const Row& row : rows) {
     const bool across = row.pieces.front().across_axis;
@@ -653,8 +661,14 @@ std::vector<RowPiece> SeamChosenRow(const BlobContext& ctx, const Brick& top_bri
       n += k;
       if (j + 1 < row.pieces.size()) cuts.push_back(n);
     }
-    const std::vector<LineDip> dips =
-        StripLineDips(ctx.bgr, top, across ? 1 : 0, n, ctx.scale->px_per_m);
+    auto it = std::find_if(read.begin(), read.end(),
+                           [&](const Read& r) { return r.across == across && r.n == n; });
+    if (it == read.end()) {
+      read.push_back(
+          {across, n, StripLineDips(ctx.bgr, top, across ? 1 : 0, n, ctx.scale->px_per_m)});
+      it = read.end() - 1;
+    }
+    const std::vector<LineDip>& dips = it->dips;
     if (dips.empty()) return rows.front().pieces;
     double se = 0;
     scores.push_back(SeamScore(dips, cuts, &se));

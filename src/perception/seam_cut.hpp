@@ -70,11 +70,11 @@ struct SeamCut {
   double score = 0;           // SeamScore of the cut
 };
 
-// The stud-gap line across brick b's length (b.size a family member named by its studs) that
-// is the seam
-// between two family bricks, or nothing: it cuts the top into two family bricks, neither
-// one stud long, and it dips at least kMinDip and, by kMargin and by kZ standard errors,
-// more than every other stud-gap line of the top.
+// The stud-gap line across brick b's length (b.size a family member named by its studs, two
+// or more wide) that is the seam between two family bricks, or nothing: it cuts the top into
+// two family bricks, neither one stud long; it dips at least kMinDip and kZ of its standard
+// errors; and it dips more than every other stud-gap line of the top by kMargin and by kZ
+// standard errors (seam_cut.cpp).
 std::optional<SeamCut> FindFamilySeam(const cv::Mat& bgr, const Brick& b, double px_per_m,
                                       const std::vector<FamilyMember>& family);
 
