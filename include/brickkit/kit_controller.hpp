@@ -19,6 +19,7 @@
 #include "brickkit/kinematics.hpp"
 #include "brickkit/order.hpp"
 #include "brickkit/perception.hpp"
+#include "brickkit/push_log.hpp"
 #include "brickkit/report.hpp"
 #include "brickkit/target_choice.hpp"
 
@@ -60,26 +61,6 @@ class KitController {
   // end across it; `why` goes in the progress line. False if there is no free, reachable way
   // to do it.
   bool PushBlob(const Brick& b, bool along, bool cobot, const std::string& why, Report* report);
-  // Whether `b` could as well be two bricks the cell holds, touching, and has not been pushed
-  // yet to find out: true, side by side (push one half along); false, end to end (push one end
-  // across); nullopt, it can only be itself. *push_yaw: the axis to push by (a square blob is
-  // pushed along one axis, then along the other).
-  // known_pair: set when a push here showed this blob to be two bricks, it looks whole again
-  // and has been pushed twice: it is not to be picked as one.
-  std::optional<bool> PairProbe(const Brick& b, double* push_yaw, bool* known_pair) const;
-  // After a perception: whether each push not yet judged held together (one of its size is
-  // seen where it was or went) or came apart (none is, but bricks of its colour with a gap
-  // between are).
-  void JudgePushes(const DetectionResult& seen);
-  // How often the blob at `xy` has been pushed, following it where it went.
-  int TimesPushed(const Eigen::Vector2d& xy) const;
-  // Whether push i was of the blob now at `xy` (pushed there, or moved whole to there).
-  bool PushedHere(size_t i, const Eigen::Vector2d& xy) const;
-  // Whether a blob at xy that needs a push along (or across) was pushed near here only the
-  // other way: a pair pushed side by side can end up end to end.
-  bool PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const;
-  // Where blobs were pushed, and about where each went if it moved whole.
-  std::vector<Eigen::Vector2d> Probed() const;
   DetectionResult Perceive(const KitRunOptions& options, const std::string& tag);
   // A frame newer than the last one captured: one that is not (a camera repeating itself) is
   // captured again, up to kStaleRetries times kStaleWait apart; a camera still repeating
@@ -134,17 +115,7 @@ class KitController {
   std::vector<Released> released_;
   int set_aside_ = 0;                      // bricks taken off others this run
   std::optional<JointVector> over_bin_q_;  // the arm after its last release, over the bin
-  // A blob pushed this run to probe it.
-  struct Push {
-    Eigen::Vector2d at;  // where it was pushed
-    Eigen::Vector2d to;  // about where it went if it moved whole
-    std::string size;    // the size it was seen as
-    std::string colour;
-    bool along = false;  // pushed along (side by side) or across (end to end)
-    int count = 1;       // how often that blob had been pushed, this one too
-    int held = -1;       // 1 held together, 0 came apart, -1 not judged yet
-  };
-  std::vector<Push> pushes_;
+  PushLog pushes_;                         // the probing pushes of this run
   Frame last_frame_;
   std::optional<double> last_timestamp_s_;  // of the last frame captured
   int frame_index_ = 0;

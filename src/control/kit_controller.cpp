@@ -30,8 +30,6 @@ double Since(Clock::time_point t0) {
 }
 
 constexpr double kOpenSpeed = 0.2;  // m/s, opening the fingers (the hand's maximum)
-// A blob found within this of where one was pushed, or of where that one went, is that blob.
-constexpr double kSameBlob = 0.03;  // m
 // Around a target, this far (m) must be in view before it is picked: the longest brick's half
 // length and a touching neighbour's width. Higher than kArmAbove (m) is the arm, not a brick.
 constexpr double kLookAround = 0.04, kArmAbove = 0.06;
@@ -259,8 +257,7 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
     // push one end across. Twice at most, or a third time if it was pushed only the other way
     // so far (regression 19114: two 2x4 side by side, pushed along twice, ended end to end).
     const bool along = b.width > 0.020;
-    const int times = TimesPushed(b.centre_B.head<2>());
-    if (times >= 3 || (times == 2 && !PushedOnlyTheOtherWay(b.centre_B.head<2>(), along))) continue;
+    if (!pushes_.MayPushBlob(b.centre_B.head<2>(), along)) continue;
     if (PushBlob(b, along, cobot, "touching bricks, read as no one brick", report)) return true;
   }
   // A blob of a needed colour that perception read as no brick at all (three bricks in a
@@ -283,7 +280,7 @@ bool KitController::PushApart(const DetectionResult& seen, const Order& need, bo
     if (area < 1.5 * smallest) continue;
     const auto top = HighestWithin(last_frame_, xy, 0.01);
     if (top && *top > 0.03) continue;  // on something tall: not a blob lying on the table
-    if (TimesPushed(xy) >= 2) continue;
+    if (pushes_.TimesPushed(xy) >= 2) continue;
     Brick b;
     b.colour = r.colour;
     b.has_pose = true;
@@ -367,117 +364,6 @@ bool KitController::SetAside(const DetectionResult& seen, const Order& need, boo
     }
   }
   return false;
-}
-
-std::optional<bool> KitController::PairProbe(const Brick& b, double* push_yaw,
-                                             bool* known_pair) const {
-  *push_yaw = b.yaw;
-  *known_pair = false;
-  const std::optional<bool> pair = MayBeAPair(b, cell_.stock);
-  if (!pair) return std::nullopt;
-  // A square blob's axes are the image's guess (a square looks the same turned by 90 deg): two
-  // 1x2 side by side may have their seam across the axis pushed along, and then both move
-  // together as if one 2x2 (regression 13189 kitted both). It is pushed once along each axis.
-  const BrickSize& size = BrickSizeByName(b.size);
-  if (std::abs(size.length - size.width) < 0.0012) {
-    const int times = TimesPushed(b.centre_B.head<2>());
-    if (times == 1) *push_yaw = b.yaw + 0.5 * M_PI;
-    return times < 2 ? pair : std::nullopt;
-  }
-  // Probed here as this size and it held together: one brick. Seen as another size since (a
-  // 2x2 pushed against a 1x2 now looks like a 2x3; regression 14033 took both as one), it is
-  // probed again, up to twice in all. Probed here as this size and it came apart, it is two
-  // bricks pushed back together (regression 17119: a 2x3 came apart into a 1x2 and a 2x2, the
-  // 2x2's probe shoved it back against the 1x2, and the "2x3" was picked, both bricks with it):
-  // probed again, and after two pushes not picked as one.
-  const Eigen::Vector2d xy = b.centre_B.head<2>();
-  bool came_apart = false;
-  for (const Push& p : pushes_)
-    if (((p.at - xy).norm() < 0.045 || (p.to - xy).norm() < 0.045) && p.size == b.size &&
-        p.colour == b.colour) {
-      if (p.held != 0) return std::nullopt;
-      came_apart = true;
-    }
-  if (TimesPushed(xy) < 2) return pair;
-  *known_pair = came_apart;
-  return std::nullopt;
-}
-
-namespace {
-
-// The gap between two bricks' top faces along the line between their centres (negative when
-// they overlap), m: the centres' distance less each face's half extent along that line.
-double GapBetween(const Brick& a, const Brick& b) {
-  const Eigen::Vector2d d = (b.centre_B - a.centre_B).head<2>();
-  const double n = d.norm();
-  if (n < 1e-9) return -1;
-  const Eigen::Vector2d u = d / n;
-  auto half_extent = [&](const Brick& k) {
-    const Eigen::Vector2d axis(std::cos(k.yaw), std::sin(k.yaw));
-    return 0.5 * (std::abs(u.dot(axis)) * k.length +
-                  std::abs(u.x() * axis.y() - u.y() * axis.x()) * k.width);
-  };
-  return n - half_extent(a) - half_extent(b);
-}
-
-}  // namespace
-
-void KitController::JudgePushes(const DetectionResult& seen) {
-  // Held: one of its size where it was or went (beside it there may be a neighbour: regression
-  // 19085). Came apart: none of its size, but two bricks of its colour there with a gap between
-  // (pieces of one brick that perception tiles touch: a 2x3 moved whole and read as a 2x2 and
-  // a 1x2). Neither (the arm hides the place, or it slid further): judged at a later look.
-  constexpr double kApart = 0.003;  // m
-  for (size_t i = 0; i < pushes_.size(); ++i) {
-    Push& p = pushes_[i];
-    if (p.held >= 0) continue;
-    std::vector<const Brick*> near;
-    bool same_size = false;
-    for (const Brick& b : seen.bricks) {
-      if (!b.has_pose || b.colour != p.colour || !PushedHere(i, b.centre_B.head<2>())) continue;
-      near.push_back(&b);
-      same_size = same_size || b.size == p.size;
-    }
-    bool apart = false;
-    for (size_t a = 0; a < near.size(); ++a)
-      for (size_t b = a + 1; b < near.size(); ++b)
-        apart = apart || GapBetween(*near[a], *near[b]) >= kApart;
-    if (same_size) {
-      p.held = 1;
-    } else if (apart) {
-      p.held = 0;
-    }
-  }
-}
-
-int KitController::TimesPushed(const Eigen::Vector2d& xy) const {
-  // A blob that moved whole is found again near where it was pushed to: it carries the count
-  // of that push (a blob shoved along the table is not pushed again and again).
-  int times = 0;
-  for (size_t i = 0; i < pushes_.size(); ++i)
-    if (PushedHere(i, xy)) times = std::max(times, pushes_[i].count);
-  return times;
-}
-
-bool KitController::PushedHere(size_t i, const Eigen::Vector2d& xy) const {
-  return (pushes_[i].at - xy).norm() < kSameBlob || (pushes_[i].to - xy).norm() < kSameBlob;
-}
-
-bool KitController::PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const {
-  bool any = false;
-  for (size_t i = 0; i < pushes_.size(); ++i)
-    if (PushedHere(i, xy)) {
-      if (pushes_[i].along == along) return false;
-      any = true;
-    }
-  return any;
-}
-
-std::vector<Eigen::Vector2d> KitController::Probed() const {
-  std::vector<Eigen::Vector2d> out;
-  for (const Push& p : pushes_) out.push_back(p.at);
-  for (const Push& p : pushes_) out.push_back(p.to);
-  return out;
 }
 
 bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::string& why,
@@ -583,7 +469,7 @@ bool KitController::PushBlob(const Brick& b, bool along, bool cobot, const std::
         }
         // Where it was and, if it moved whole (stuck bricks), about where it is now, and which
         // way: a blob pushed twice is not pushed again that way wherever it went.
-        pushes_.push_back({c, to, b.size, b.colour, along, TimesPushed(c) + 1, -1});
+        pushes_.Add(c, to, b.size, b.colour, along);
         ++report->pushes;
         if (progress_ != nullptr) {
           std::ostringstream line;
@@ -877,7 +763,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   Report report;
   report.order = order;
   released_.clear();
-  pushes_.clear();
+  pushes_.Clear();
   over_bin_q_.reset();
   progress_ = options.progress;
   set_aside_ = 0;
@@ -1202,7 +1088,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       auto phase_start = Clock::now();
       const DetectionResult seen = Perceive(options, "perceive");
       pick.phases_s["perceive"] = Since(phase_start);
-      JudgePushes(seen);
+      pushes_.Judge(seen);
 
       // A person in the cell: a protective stop until the way is clear.
       bool stopped = false;
@@ -1215,7 +1101,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       // Candidates and the target (src/control/target_choice.cpp, shared with brickkit replay).
       const ChoiceInputs choice_inputs{
           remaining(), given_up, ForwardKinematics(chain_, backend_.arm->state().q).translation(),
-          Probed()};
+          pushes_.Probed()};
       const TargetChoice choice = ChooseTarget(seen, last_frame_, cell_, choice_inputs);
       if (options.observer != nullptr) options.observer->OnChoice(choice_inputs, choice);
       if (choice.candidates.empty()) {
@@ -1281,7 +1167,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       // to be one), a pair comes apart.
       double push_yaw = 0;
       bool known_pair = false;
-      const auto along = PairProbe(target->brick, &push_yaw, &known_pair);
+      const auto along = pushes_.PairProbe(target->brick, cell_.stock, &push_yaw, &known_pair);
       if (known_pair) {
         const Eigen::Vector2d xy = target->brick.centre_B.head<2>();
         report.warnings.push_back("the " + target->brick.colour + " " + target->brick.size +
