@@ -561,6 +561,27 @@ struct RowPiece {
 // 2194/40 -> 2204/26; the lighting frames' the same.
 constexpr double kRowTie = 0.01, kRowSeamMargin = 0.04, kRowSeamZ = 2.5;
 
+// A rectangle is read as a row of touching bricks when it fills its fitted rectangle by
+// kRowFillMin. A row one stud wide (under kThinRow across: two 1x4 end to end) is about 5 px
+// across here, and its edge pixels, half covered and classified or not, are a larger share of
+// its rectangle: kThinRowFillMin, except for a piece of a fitted cluster (the fit has made it
+// one brick; read as a row, it broke the cluster's fit: unseen clutter 24035). Against 0.85
+// for those too, kept clutter frames 16000-21039, matched / false from colour, then with
+// depth: 2229/28, 2221/26 -> 2237/24, 2229/22 (0.75 for every piece: 2228/24, 2228/22; 0.82:
+// 2234/25, 2227/23). The lighting frames' detections are the same.
+constexpr double kRowFillMin = 0.85, kThinRowFillMin = 0.80;
+constexpr double kThinRow = 0.012;  // m, 1.5 studs
+// A part that thin may be kThinAspectAllowance times as elongated as cfg.max_aspect allows (8
+// by default: a wider part that long is a tool, not a row): two 1x4 end to end are 8.2 times
+// as long as wide, more in
+// pixels where the 5 px width is measured short (rejected as too elongated at 2 of 8 turns,
+// Rows.* in seam_test.cpp). Kept clutter frames 2237/24, 2229/22 -> 2239/24, 2231/22 for a
+// thin part's limit of 8.5 to 10 (9 taken); a max_aspect of 8.5 for every part instead:
+// 2235/27, 2231/22 (a blue tool read as a row of three 2x6 from colour, seed 18019).
+//   Both, at four samples a pixel: 2244/28, 2231/22 -> 2252/25, 2239/19. Unseen clutter
+// 24000-24079: 733/11, 732/11 -> 739/9, 738/9 (centre p95 the same).
+constexpr double kThinAspectAllowance = 1.125;
+
 // A row of pieces and how far its length is off the side it spans (relative, plus 0.03
 // when it mixes pieces along and across).
 struct Row {
@@ -900,7 +921,11 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     ctx.result->rejected.push_back({colour, rect.center.x, rect.center.y, area, why, not_bricks});
   };
   if (area < ctx.min_area_px) return reject("too small");
-  if (long_px / short_px > cfg.max_aspect) return reject("too elongated for a brick");
+  // A part under kThinRow across (one stud wide) may be a row of two 1x4 end to end, 8.2
+  // times as long as wide, more in pixels where its 5 px width is measured short.
+  const bool thin = ctx.scale->px_per_m > 0 && short_px < kThinRow * ctx.scale->px_per_m;
+  if (long_px / short_px > cfg.max_aspect * (thin ? kThinAspectAllowance : 1.0))
+    return reject("too elongated for a brick");
   bool graspable = true;
   std::string note = kind == PartKind::kSplit || kind == PartKind::kFitted ? "split" : "";
   char buf[64];
@@ -1052,7 +1077,8 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     }
     // Bricks of a cluster touch in a line with no visible seam: a rectangle whose sides are
     // a sum of family sides (plus the gaps) is that row of bricks (lying flat).
-    if (graspable && flat && !partly_hidden && kind != PartKind::kConnected && fill >= 0.85 &&
+    if (graspable && flat && !partly_hidden && kind != PartKind::kConnected &&
+        fill >= (width < kThinRow && kind != PartKind::kFitted ? kThinRowFillMin : kRowFillMin) &&
         (m < 0 || err > kRowErr)) {
       std::vector<Row> near;
       std::vector<RowPiece> row =

@@ -199,10 +199,6 @@ TEST(Kitting, ALostLinkStopsTheRunWhenReconnectingIsOff) {
   }
 }
 
-// A brick that falls from the fingers late in the transfer lands in the bin, away from every
-// slot. Its pieces are one fallen brick, weighed against the largest stocked brick (regression
-// 12062 had a 2x6 leaning on a wall, seen as a 1x4 and a 1x2, counted as two). That seed no
-// longer drops its 2x6 since pushes changed; here the drop is injected late in the transfer.
 // A right kit from regression seed `seed` whose bin count left something of a brick colour
 // out, saying so in a warning that holds `warning`.
 void ExpectRightKitLeavingOut(uint64_t seed, const Order& order, const std::string& warning) {
@@ -212,9 +208,15 @@ void ExpectRightKitLeavingOut(uint64_t seed, const Order& order, const std::stri
   ExpectRightKit(r, order);
 }
 
+// A brick that falls from the fingers late in the transfer lands in the bin, away from every
+// slot. Its pieces are one fallen brick, weighed against the largest stocked brick (regression
+// 12062 had a 2x6 leaning on a wall, seen as a 1x4 and a 1x2, counted as two). That seed no
+// longer drops its 2x6 since pushes changed; here the drop is injected late in the transfer.
+// (12062's injected drop stopped falling into the bin when rows one stud wide began to be
+// split, session 19; 12064 is the next seed whose drop does, with no other warning.)
 TEST(Kitting, ABrickThatFellIntoTheBinCountsOnce) {
   const Order order = {{"red", 1}, {"blue", 2}};
-  const KitRun r = Kit("regression", 12062, order, "drop:5");
+  const KitRun r = Kit("regression", 12064, order, "drop:5");
   EXPECT_TRUE(r.fault_injected);
   ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
       << "the dropped brick no longer falls into the bin: pick another case";

@@ -1,6 +1,7 @@
 // Bricks of one colour touching end to end in a line, 0.4 mm apart as the scenes' clusters,
 // settled in MuJoCo and rendered (OSMesa) by a camera whose pixels integrate their area (4 x 4
 // samples each), then detected: the seams between them decide what the outline alone cannot.
+// Rows.* lays rows that are no family brick, at the scenes' one sample a pixel too.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,10 +29,11 @@ constexpr int kSupersample = 4;
 class LineOfBricks {
  public:
   LineOfBricks(const std::vector<std::string>& sizes, const std::string& scene = "demo1_simple",
-               uint64_t seed = 1, PerceptionConfig config = DefaultPerceptionConfig())
+               uint64_t seed = 1, PerceptionConfig config = DefaultPerceptionConfig(),
+               int supersample = kSupersample)
       : sizes_(sizes), config_(std::move(config)) {
     World w = GenerateWorld(LoadSceneSpec(testing::SourcePath("scenes/" + scene + ".yaml")), seed);
-    w.scene.camera.supersample = kSupersample;
+    w.scene.camera.supersample = supersample;
     EXPECT_GE(w.bricks.size(), sizes.size());
     w.bricks.resize(sizes.size());
     for (size_t i = 0; i < sizes.size(); ++i) {
@@ -42,12 +44,13 @@ class LineOfBricks {
     mid_ = w.bricks[0].position;
     sim_ = std::make_unique<SimWorld>(w);
     renderer_ = std::make_unique<OffscreenRenderer>(sim_->model(), sim_->camera().width,
-                                                    sim_->camera().height, kSupersample);
+                                                    sim_->camera().height, supersample);
   }
 
   struct Seen {
     std::vector<Eigen::Vector3d> centres;  // truth, as settled
     std::vector<Brick> bricks;             // detections of their colour near the line
+    std::vector<std::string> rejected;     // why blobs of their colour were not bricks
   };
 
   Seen Lay(double yaw) {
@@ -68,11 +71,14 @@ class LineOfBricks {
     cv::Mat bgr, depth;
     renderer_->Render(sim_->model(), sim_->data(), sim_->camera_id(), &bgr, &depth);
     const CameraModel camera = sim_->camera();
-    for (const Brick& b : Perception(config_).Detect(bgr, &camera, depth).bricks) {
+    const DetectionResult r = Perception(config_).Detect(bgr, &camera, depth);
+    for (const Brick& b : r.bricks) {
       if (b.colour == colour_ && b.has_pose &&
           (b.centre_B - mid_).head<2>().norm() < 0.5 * total + 0.03)
         out.bricks.push_back(b);
     }
+    for (const Rejection& j : r.rejected)
+      if (j.colour == colour_) out.rejected.push_back(j.reason);
     return out;
   }
 
@@ -167,6 +173,25 @@ TEST(Seams, ARowOfBricksIsReadInTheOrderItsSeamsShow) {
     LineOfBricks line(sizes);
     for (const double yaw : Turns(8)) {
       EXPECT_TRUE(line.EachBrickSeen(line.Lay(yaw))) << Describe(sizes, yaw);
+    }
+  }
+}
+
+TEST(Rows, TwoBricksOneStudWideEndToEndAreReadAsTwo) {
+  // Two 1x4 end to end: a bar of 1 x 8 studs, no family brick, about 5 px wide. Its edge
+  // pixels cost it more of its rectangle than a wider row's do, and its width is measured short
+  // at some turns (geometry.cpp, kThinRowFillMin and kThinAspectAllowance). Held to a wider row's
+  // fill, it was read as touching bricks not split at 5 of these 8 turns at either sampling;
+  // held to a wider part's aspect, rejected as too elongated at 2 at one sample a pixel.
+  for (const int supersample : {1, kSupersample}) {
+    LineOfBricks line({"1x4", "1x4"}, "demo1_simple", 1, DefaultPerceptionConfig(), supersample);
+    for (const double yaw : Turns(8)) {
+      const LineOfBricks::Seen s = line.Lay(yaw);
+      std::string what;
+      for (const Brick& b : s.bricks) what += " [" + b.size + " " + b.note + "]";
+      for (const std::string& why : s.rejected) what += " [rejected: " + why + "]";
+      EXPECT_TRUE(line.EachBrickSeen(s))
+          << Describe({"1x4", "1x4"}, yaw) << ", " << supersample << " samples a pixel:" << what;
     }
   }
 }
