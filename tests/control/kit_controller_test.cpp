@@ -214,6 +214,10 @@ void ExpectRightKitLeavingOut(uint64_t seed, const Order& order, const std::stri
 // longer drops its 2x6 since pushes changed; here the drop is injected late in the transfer.
 // (12062's injected drop stopped falling into the bin when rows one stud wide began to be
 // split, session 19; 12064 is the next seed whose drop does, with no other warning.)
+// The arm, stopped over the bin, hides the fallen brick from the count right after the drop;
+// it is counted from home before anything more is picked (ec0d331). Without that count the
+// next pick went for another red and found on its approach that none was needed (regression
+// 12000-12119 with this drop: 82 of 120 trials made such a pick, and 12119 fell short).
 TEST(Kitting, ABrickThatFellIntoTheBinCountsOnce) {
   const Order order = {{"red", 1}, {"blue", 2}};
   const KitRun r = Kit("regression", 12064, order, "drop:5");
@@ -221,6 +225,9 @@ TEST(Kitting, ABrickThatFellIntoTheBinCountsOnce) {
   ASSERT_TRUE(Warned(r.report, "fell from the fingers is in the bin"))
       << "the dropped brick no longer falls into the bin: pick another case";
   ExpectRightKit(r, order);
+  for (const PickRecord& p : r.report.picks)
+    EXPECT_NE(p.outcome, "not_needed") << "a " << p.colour << " pick went for a brick the bin "
+                                       << "already held";
 }
 
 // Regression seed 12164: a blue 2x6 with a 1x2 touching its end lies 0.3 m from the base. A
