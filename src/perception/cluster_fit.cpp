@@ -1,6 +1,7 @@
 #include "perception/cluster_fit.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
@@ -111,6 +112,15 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   cv::Mat first_sum, sum;
   std::vector<Candidate> candidates;
   std::vector<double> kept_costs;  // the kBeam cheapest candidates' costs, ascending
+  // The fits of two bricks or more within kAmbiguous of the best so far when found (the best
+  // only gets cheaper: the others can be no nearer the final best).
+  // Fixed-size, so that keeping one allocates nothing.
+  struct Fit {
+    double cost = 0;
+    std::array<Placed, kMaxBricks> rects;
+    size_t n = 0;
+  };
+  std::vector<Fit> fits;
   // Whether the best fit so far is accepted (see the end), with another fit at least margin
   // further off than kAmbiguous asks.
   auto accepted = [&](double margin) {
@@ -238,6 +248,11 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
             if (n == 1) best_single = std::min(best_single, c);
             if (n < 2) continue;
+            if (c < best_cost + kAmbiguous && st.rects.size() <= size_t(kMaxBricks)) {
+              Fit f{c, {}, st.rects.size()};
+              std::copy(st.rects.begin(), st.rects.end(), f.rects.begin());
+              fits.push_back(f);
+            }
             if (c < best_cost) {
               if (!best.empty() && !SameFit(best, st.rects))
                 other_cost = std::min(other_cost, best_cost);
@@ -254,8 +269,35 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     if (accepted(kClear)) break;
   }
   // Ambiguous (another decomposition explains the blob about as well: bricks of other sizes or
-  // in another order): no fit; the blob stays one of touching bricks.
-  if (!accepted(0.0)) return {};
+  // in another order): only the bricks that every fit within kAmbiguous of the best places
+  // alike (member and centre within 3 px) are fitted; the rest of the blob is one part, of
+  // touching bricks. (Clutter 16027: a 2x3 and a 2x2 end to end with a 1x4 along them; the
+  // two orders of the first two fit as well, the 1x4 is the same in both.) None such, or the
+  // fit is no good: no fit; the blob stays one of touching bricks. Against no fit for any
+  // ambiguous blob, kept clutter frames 16000-21039, matched / false from colour, then with
+  // depth: 2239/24, 2231/22 -> 2243/22, 2235/21; at four samples a pixel 2252/25, 2239/19 ->
+  // 2261/23, 2249/18; unseen 24000-24079 739/9, 738/9 -> 743/9, 742/9, its centre p95 5.76,
+  // 6.51 -> 4.67, 5.87 mm. The lighting frames' detections are the same.
+  std::vector<bool> common(best.size(), true);
+  if (!accepted(0.0)) {
+    const bool good = best.size() >= 2 && best_cost - kPerBrick * best.size() <= kAccept &&
+                      best_cost <= best_single - 0.05;
+    if (!good) return {};
+    for (const Fit& f : fits) {
+      if (f.cost >= best_cost + kAmbiguous) continue;
+      for (size_t i = 0; i < best.size(); ++i) {
+        bool placed_alike = false;
+        for (size_t k = 0; k < f.n; ++k) {
+          const Placed& q = f.rects[k];
+          placed_alike = placed_alike ||
+                         (q.member == best[i].member && cv::norm(q.centre - best[i].centre) < 3.0);
+        }
+        common[i] = common[i] && placed_alike;
+      }
+    }
+    const auto n_common = std::count(common.begin(), common.end(), true);
+    if (n_common == 0 || n_common == static_cast<long>(best.size())) return {};
+  }
   const cv::Mat turn = best_turn;
   // Each part pixel goes to the rectangle it lies in, or the nearest one (side faces, edges).
   std::vector<FittedBrick> out(best.size());
@@ -283,7 +325,21 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   for (const FittedBrick& f : out) {
     if (cv::countNonZero(f.mask) < 0.3 * area / best.size()) return {};
   }
-  return out;
+  if (std::find(common.begin(), common.end(), false) == common.end()) return out;
+  // The bricks the fits agree on, and the rest as one part.
+  std::vector<FittedBrick> agreed;
+  FittedBrick rest;
+  rest.mask = cv::Mat::zeros(part.size(), CV_8U);
+  rest.certain = false;
+  for (size_t i = 0; i < out.size(); ++i) {
+    if (common[i]) {
+      agreed.push_back(out[i]);
+    } else {
+      rest.mask |= out[i].mask;
+    }
+  }
+  agreed.push_back(rest);
+  return agreed;
 }
 
 }  // namespace brickkit::perception

@@ -12,12 +12,17 @@ namespace brickkit::perception {
 
 struct FittedBrick {
   cv::Mat mask;  // CV_8U 0/255, the part's size
+  // False for the rest of an ambiguous blob: the pixels of the bricks its equally good fits
+  // do not agree on (see FitCluster).
+  bool certain = true;
 };
 
 // part: CV_8U 0/255 mask of one blob; px_per_m: image scale on the brick-top plane. Returns
 // one fitted brick (part's size, each inside part), or nothing when no union of two
 // or three bricks explains the blob (pixels missed + pixels wrongly covered + overlaps) to
-// within 12% of its area and clearly better than one brick does.
+// within 12% of its area and clearly better than one brick does. When other fits explain it
+// about as well, only the bricks they all place alike are returned, and the rest of the blob
+// as one part that is not `certain`; nothing if they agree on none.
 std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
                                     const std::vector<FamilyMember>& family);
 

@@ -290,6 +290,7 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   }
   bool all_bricks = true;
   for (const perception::FittedBrick& f : fitted) {
+    if (!f.certain) continue;
     const size_t before = r.bricks.size();
     perception::AnalysePart(ctx, colour, f.mask, box, perception::PartKind::kFitted, contours);
     all_bricks = all_bricks && r.bricks.size() == before + 1;
@@ -298,7 +299,13 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
     all_bricks = b.graspable && !b.size.empty();
     b.note = "fitted cluster";
   }
-  if (!all_bricks || r.rejected.size() != n_rejected) first.Restore();
+  if (!all_bricks || r.rejected.size() != n_rejected) {
+    first.Restore();
+    return;
+  }
+  for (const perception::FittedBrick& f : fitted)
+    if (!f.certain)
+      perception::AnalysePart(ctx, colour, f.mask, box, perception::PartKind::kSplit, contours);
 }
 
 // When what AnalysePart made of a part (from n_bricks, n_rejected on) is one graspable family

@@ -1,6 +1,7 @@
 // The cluster fit on drawn masks: touching family bricks that no cut separates are explained as
 // a union of family rectangles sharing a yaw, each pixel given to its brick; a blob that one
-// brick explains, or that two decompositions explain equally well, is left alone.
+// brick explains, or that two decompositions explain equally well, is left alone but for the
+// bricks they agree on.
 #include "perception/cluster_fit.hpp"
 
 #include <gtest/gtest.h>
@@ -149,6 +150,42 @@ TEST(ClusterFit, AnAmbiguousBlobIsLeftWhole) {
   DrawBrick(mask, {100, 100 - half_w}, b24.length, b24.width, 0);
   DrawBrick(mask, {100, 100 + half_w}, b24.length, b24.width, 0);
   EXPECT_TRUE(FitCluster(mask, kPxPerM, Family()).empty());
+}
+
+TEST(ClusterFit, OfAnAmbiguousBlobTheBricksEveryFitAgreesOnAreFitted) {
+  // A 2x3 and a 2x2 end to end, in either order the same 2 x 5 studs, with a 1x4 along them
+  // from one end (clutter 16027): the 1x4 is placed alike by both fits, and fitted; the rest
+  // is one part, not certain. (The family is that scene's sizes: with a 1x2 in it, two 2x3
+  // across and a 1x2 tile the blob as well, and agree with the others on no brick.)
+  const FamilyMember &b23 = Member("2x3"), &b22 = Member("2x2"), &b14 = Member("1x4");
+  const std::vector<FamilyMember> family = {b22, b14, b23};
+  for (const double angle_deg : {0.0, 17.0, 60.0}) {
+    const double a = angle_deg * M_PI / 180;
+    const cv::Point2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+    const cv::Point2d left(70, 100);  // the row's left end, on its axis
+    const cv::Point2d c23 = left + along * (0.5 * b23.length * kPxPerM);
+    const cv::Point2d c22 = left + along * ((b23.length + 0.5 * b22.length) * kPxPerM);
+    const cv::Point2d c14 = left + along * (0.5 * b14.length * kPxPerM) +
+                            across * (0.5 * (b23.width + b14.width) * kPxPerM);
+    cv::Mat mask = cv::Mat::zeros(200, 200, CV_8U);
+    DrawBrick(mask, cv::Point2f(c23), b23.length, b23.width, angle_deg);
+    DrawBrick(mask, cv::Point2f(c22), b22.length, b22.width, angle_deg);
+    DrawBrick(mask, cv::Point2f(c14), b14.length, b14.width, angle_deg);
+    const std::vector<FittedBrick> fitted = FitCluster(mask, kPxPerM, family);
+    ASSERT_EQ(fitted.size(), 2u) << "angle " << angle_deg;
+    const FittedBrick& sure = fitted[0].certain ? fitted[0] : fitted[1];
+    const FittedBrick& rest = fitted[0].certain ? fitted[1] : fitted[0];
+    ASSERT_TRUE(sure.certain) << "angle " << angle_deg;
+    EXPECT_FALSE(rest.certain) << "angle " << angle_deg;
+    const double area14 = b14.length * b14.width * kPxPerM * kPxPerM;
+    EXPECT_NEAR(cv::countNonZero(sure.mask), area14, 0.1 * area14) << "angle " << angle_deg;
+    EXPECT_LT(cv::norm(Centroid(sure.mask) - c14), 2.0) << "angle " << angle_deg;
+    // The rest is the row: its two bricks' pixels.
+    const cv::Point2d row = 0.5 * (left + (left + along * ((b23.length + b22.length) * kPxPerM)));
+    EXPECT_LT(cv::norm(Centroid(rest.mask) - row), 2.0) << "angle " << angle_deg;
+    EXPECT_EQ(cv::countNonZero(sure.mask | rest.mask), cv::countNonZero(mask));
+    EXPECT_EQ(cv::countNonZero(sure.mask & rest.mask), 0);
+  }
 }
 
 }  // namespace
