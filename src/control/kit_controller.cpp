@@ -941,12 +941,21 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     }
     // Lower straight down into the slot before letting go: a brick dropped from a few mm
     // lands flat where it was put instead of bouncing into its neighbours. Back up after.
+    // A brick taken off its centre (at one half of what may be a pair) may have swung down in
+    // the pads: its far end then hangs the offset and half its length below the TCP, not the
+    // 12 mm of a brick held flat. It is lowered only so far as leaves that end as high over the
+    // floor (regression 23048: a 2x6 taken at one half hung upright, met the floor and was
+    // thrown out of the bin).
+    constexpr double kHeldFlatBelowTcp = 0.012, kOffCentre = 0.002;  // m
+    const double offset = (target.at - xy).norm();
+    const double hang =
+        offset > kOffCentre ? std::max(0.0, offset + 0.5 * b.length - kHeldFlatBelowTcp) : 0.0;
+    const double low_z = cell_.bin_floor_z + kReleaseAboveFloor + hang;
     JointTrajectory lower;
     const double release_z = motion.bin_release_z;
     const bool low_release =
-        !dropped && cell_.bin_floor_z + kReleaseAboveFloor < release_z &&
-        PlanVerticalMove(chain_, backend_.arm->state().q,
-                         cell_.bin_floor_z + kReleaseAboveFloor - release_z, motion.motion, &lower);
+        !dropped && low_z < release_z &&
+        PlanVerticalMove(chain_, backend_.arm->state().q, low_z - release_z, motion.motion, &lower);
     if (low_release) {
       // The fingers losing the brick down here (it met the floor or a brick in the bin and
       // turned in the pads) let it go a few centimetres over its slot: it is in the bin, and

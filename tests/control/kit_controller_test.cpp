@@ -28,11 +28,11 @@ struct KitRun {
 
 KitRun Kit(const std::string& scene, uint64_t seed, const Order& order,
            const std::string& fault = "", bool cobot = false, int reconnect_attempts = 2,
-           int fault_frames = 0) {
+           int fault_frames = 0, double wait_s = 3) {
   const SceneSpec spec = LoadSceneSpec(SourcePath("scenes/" + scene + ".yaml"));
   CellConfig cell = LoadCellConfig(SourcePath("config/cell.yaml"));
   ApplyLayout(spec, &cell);
-  cell.wait_s = 3;
+  cell.wait_s = wait_s;
   cell.reconnect_attempts = reconnect_attempts;
   const Chain chain = Chain::FromUrdfFile(SourcePath("models/panda/panda.urdf"));
   SceneSpec world = spec;
@@ -415,6 +415,18 @@ TEST(Kitting, ABrickDroppedOnItsWayToTheBinTakesItsSlot) {
 TEST(Kitting, ABlobSeenAsAnotherSizeAfterItsProbeIsProbedAgain) {
   const Order order = {{"red", 2}, {"blue", 2}};
   const KitRun r = Kit("regression", 14033, order);
+  ExpectRightKit(r, order);
+}
+
+// Regression seed 23048: two blue 2x6 side by side, pushed apart; one is taken at one half (a
+// 2x6 may be a 2x4 and a 2x2 end to end), swings upright in the pads, and was lowered into the
+// bin until its end met the floor, which threw it out: the bin showed no blue, the run stopped
+// unverified. A brick held off its centre is now let go with its hanging end clear of the floor.
+TEST(Kitting, ABrickTakenAtOneHalfIsLetGoClearOfTheBinFloor) {
+  const Order order = {{"red", 1}, {"blue", 1}};
+  // A person's forearm lies over the pair at first: the campaign's wait of 8 s outlasts it.
+  const KitRun r = Kit("regression", 23048, order, "", false, 2, 0, 8);
+  EXPECT_GE(r.report.pushes, 1) << "the pair is no longer pushed apart: pick another case";
   ExpectRightKit(r, order);
 }
 
