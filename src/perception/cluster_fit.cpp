@@ -27,15 +27,19 @@ struct Placed {
   cv::Point2f centre;  // in the part's frame
 };
 
-// Whether two fits are one decomposition: the same members at the same places (3 px).
+// Whether two placed bricks are one: the same member at the same place (3 px).
+bool PlacedAlike(const Placed& a, const Placed& b) {
+  return a.member == b.member && cv::norm(a.centre - b.centre) < 3.0;
+}
+
+// Whether two fits are one decomposition: their bricks placed alike, one for one.
 bool SameFit(const std::vector<Placed>& a, const std::vector<Placed>& b) {
   if (a.size() != b.size()) return false;
   std::vector<bool> used(b.size(), false);
   for (const Placed& p : a) {
     bool found = false;
     for (size_t j = 0; j < b.size() && !found; ++j) {
-      if (!used[j] && b[j].member == p.member && cv::norm(b[j].centre - p.centre) < 3.0)
-        used[j] = found = true;
+      if (!used[j] && PlacedAlike(b[j], p)) used[j] = found = true;
     }
     if (!found) return false;
   }
@@ -121,11 +125,15 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     size_t n = 0;
   };
   std::vector<Fit> fits;
-  // Whether the best fit so far is accepted (see the end), with another fit at least margin
-  // further off than kAmbiguous asks.
-  auto accepted = [&](double margin) {
+  // Whether the best fit so far explains the blob (two bricks or more, within kAccept, clearly
+  // better than one brick), and whether it is accepted as well: with another fit at least
+  // margin further off than kAmbiguous asks.
+  auto good = [&] {
     return best.size() >= 2 && best_cost - kPerBrick * best.size() <= kAccept &&
-           best_cost <= best_single - 0.05 && other_cost >= best_cost + kAmbiguous + margin;
+           best_cost <= best_single - 0.05;
+  };
+  auto accepted = [&](double margin) {
+    return good() && other_cost >= best_cost + kAmbiguous + margin;
   };
   // Bricks of a cluster share their yaw, and the sides of the blob's outline run along it; the
   // rectangle of a staircase of them is turned from it. So the fit is tried at the yaw of the
@@ -248,7 +256,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             const double c = (st.cost + kPerBrick * canvas_area * n) / canvas_area;
             if (n == 1) best_single = std::min(best_single, c);
             if (n < 2) continue;
-            if (c < best_cost + kAmbiguous && st.rects.size() <= size_t(kMaxBricks)) {
+            if (c < best_cost + kAmbiguous) {  // n <= kMaxBricks rects
               Fit f{c, {}, st.rects.size()};
               std::copy(st.rects.begin(), st.rects.end(), f.rects.begin());
               fits.push_back(f);
@@ -280,18 +288,13 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   // 6.51 -> 4.67, 5.87 mm. The lighting frames' detections are the same.
   std::vector<bool> common(best.size(), true);
   if (!accepted(0.0)) {
-    const bool good = best.size() >= 2 && best_cost - kPerBrick * best.size() <= kAccept &&
-                      best_cost <= best_single - 0.05;
-    if (!good) return {};
+    if (!good()) return {};
     for (const Fit& f : fits) {
       if (f.cost >= best_cost + kAmbiguous) continue;
       for (size_t i = 0; i < best.size(); ++i) {
         bool placed_alike = false;
-        for (size_t k = 0; k < f.n; ++k) {
-          const Placed& q = f.rects[k];
-          placed_alike = placed_alike ||
-                         (q.member == best[i].member && cv::norm(q.centre - best[i].centre) < 3.0);
-        }
+        for (size_t k = 0; k < f.n && !placed_alike; ++k)
+          placed_alike = PlacedAlike(f.rects[k], best[i]);
         common[i] = common[i] && placed_alike;
       }
     }

@@ -573,11 +573,10 @@ constexpr double kRowFillMin = 0.85, kThinRowFillMin = 0.80;
 constexpr double kThinRow = 0.012;  // m, 1.5 studs
 // A part that thin may be kThinAspectAllowance times as elongated as cfg.max_aspect allows (8
 // by default: a wider part that long is a tool, not a row): two 1x4 end to end are 8.2 times
-// as long as wide, more in
-// pixels where the 5 px width is measured short (rejected as too elongated at 2 of 8 turns,
-// Rows.* in seam_test.cpp). Kept clutter frames 2237/24, 2229/22 -> 2239/24, 2231/22 for a
-// thin part's limit of 8.5 to 10 (9 taken); a max_aspect of 8.5 for every part instead:
-// 2235/27, 2231/22 (a blue tool read as a row of three 2x6 from colour, seed 18019).
+// as long as wide, more in pixels where the 5 px width is measured short (rejected as too
+// elongated at 2 of 8 turns, Rows.* in seam_test.cpp). Kept clutter frames 2237/24, 2229/22 ->
+// 2239/24, 2231/22 for a thin part's limit of 8.5 to 10 (9 taken); a max_aspect of 8.5 for every
+// part instead: 2235/27, 2231/22 (a blue tool read as a row of three 2x6 from colour, seed 18019).
 //   Both, at four samples a pixel: 2244/28, 2231/22 -> 2252/25, 2239/19. Unseen clutter
 // 24000-24079: 733/11, 732/11 -> 739/9, 738/9 (centre p95 the same).
 constexpr double kThinAspectAllowance = 1.125;
