@@ -118,6 +118,7 @@ BENCHMARK(BM_DetectLightChangesEveryFrame)->Unit(benchmark::kMillisecond)->MinTi
 struct RenderedFrames {
   std::vector<cv::Mat> bgr, depth;
   std::vector<CameraModel> cameras;
+  brickkit::PerceptionConfig config;  // the family narrowed to the scene's sizes, as in a run
 };
 
 const RenderedFrames& Rendered(const std::string& scene) {
@@ -126,6 +127,8 @@ const RenderedFrames& Rendered(const std::string& scene) {
   if (!fresh) return it->second;
   const brickkit::SceneSpec spec =
       brickkit::LoadSceneSpec(brickkit::ProjectPath("scenes/" + scene + ".yaml"));
+  it->second.config = brickkit::DefaultPerceptionConfig();
+  brickkit::KeepStockedFamily(brickkit::SceneBrickSizes(spec), spec.file, &it->second.config);
   for (uint64_t seed = 5000; seed < 5008; ++seed) {
     brickkit::SimWorld sim(brickkit::GenerateWorld(spec, seed));
     sim.Settle();
@@ -149,7 +152,7 @@ const RenderedFrames& Rendered(const std::string& scene) {
 void DetectRendered(benchmark::State& state, const std::string& scene) {
   const RenderedFrames& frames = Rendered(scene);
   const bool with_depth = state.range(0) != 0, light_changes = state.range(1) != 0;
-  brickkit::Perception perception;
+  brickkit::Perception perception(frames.config);
   size_t i = 0, bricks = 0;
   std::vector<double> frame_seconds(frames.bgr.size(), 0.0);
   std::vector<int> frame_runs(frames.bgr.size(), 0);
@@ -236,8 +239,7 @@ const RunFrames& KitFrames(const std::string& scene) {
   spec.seed = 5000;
   spec.observer = &it->second;
   brickkit::RunSimTrial(spec);
-  it->second.config = spec.perception;
-  it->second.config.table.x_min = spec.cell.fence_min.x() - 0.2;  // as RunSimTrial sets it
+  it->second.config = brickkit::SimPerceptionConfig(spec.perception, spec.cell);
   return it->second;
 }
 

@@ -69,6 +69,15 @@ PerceptionConfig DefaultPerceptionConfig();
 // and overrides the default. Throws InputError naming the file, line and field.
 PerceptionConfig LoadPerceptionConfig(const std::string& path);
 
+// Narrows the family to the sizes a cell stocks (CellConfig::stock, by name; in simulation the
+// scene's sizes), in the family's order. A blob with the outline of a member the cell does not
+// stock is then read as the stocked bricks that make it: two 2x3 or a 2x2 and a 2x4 end to end,
+// which from above look like one 2x6, are two bricks where no 2x6 is stocked. An empty stock
+// (any size may come) leaves the family whole. Throws InputError when a stocked size is not in
+// the family (`what` names where the stock came from).
+void KeepStockedFamily(const std::vector<std::string>& stock, const std::string& what,
+                       PerceptionConfig* config);
+
 // A blob that was looked at and not reported, with the reason (for debug output).
 struct Rejection {
   std::string colour;

@@ -131,4 +131,8 @@ struct SceneSpec {
 // unknown field, a bad value, a region or event outside the table, or impossible counts.
 SceneSpec LoadSceneSpec(const std::string& path);
 
+// The brick sizes the scene may put on the table (its groups' and its events'), each once, in
+// the order first named: the cell's stock in simulation.
+std::vector<std::string> SceneBrickSizes(const SceneSpec& scene);
+
 }  // namespace brickkit

@@ -25,7 +25,7 @@ namespace brickkit {
 struct TrialSpec {
   SceneSpec scene;               // as loaded; the fault's part is added per trial
   CellConfig cell;               // with the scene's layout applied
-  PerceptionConfig perception;   // table.x_min is set from the cell's fence
+  PerceptionConfig perception;   // as given; the trial runs SimPerceptionConfig of it
   const Chain* chain = nullptr;  // the controller's kinematics (from the URDF); shared, const
   Order order;
   uint64_t seed = 0;
@@ -56,6 +56,11 @@ struct TrialResult {
 
 // The fault a trial of this seed gets from the list (none if the list is empty).
 std::optional<FaultSpec> DrawFault(const std::vector<FaultSpec>& faults, uint64_t seed);
+
+// The perception a simulated kit runs with: `base`, its crop from 20 cm before the cell's
+// fence (the arm's rest reaches over the table there), its family narrowed to the cell's stock
+// (KeepStockedFamily).
+PerceptionConfig SimPerceptionConfig(PerceptionConfig base, const CellConfig& cell);
 
 // Runs one kit. BackendError is caught: exit code 3, stop_reason "backend fault".
 TrialResult RunSimTrial(const TrialSpec& spec);

@@ -160,6 +160,9 @@ int RunMain(int argc, char** argv) {
       FrankaBackend hw = MakeFrankaBackend(ProjectPath("config/franka.yaml"));
       ThrowUnless(hw.camera != nullptr, "config/franka.yaml: no camera section");
       Backend b{hw.arm.get(), hw.gripper.get(), hw.camera.get(), nullptr, {}};
+      // As RunSimTrial does: the family is the sizes the cell stocks.
+      KeepStockedFamily(cell.stock, "the cell's stock (the scene's brick sizes)",
+                        &perception_config);
       KitController controller(b, chain, cell, Perception(perception_config), [](double s) {
         std::this_thread::sleep_for(std::chrono::duration<double>(s));
       });

@@ -78,14 +78,7 @@ void ApplyLayout(const SceneSpec& scene, CellConfig* c) {
   c->bin_floor_z = scene.bin.wall;
   c->bin_top_z = scene.bin.size.z();
   c->home_q = scene.robot.q;
-  c->stock.clear();
-  auto add = [&](const std::string& size) {
-    if (std::find(c->stock.begin(), c->stock.end(), size) == c->stock.end())
-      c->stock.push_back(size);
-  };
-  for (const BrickGroup& g : scene.bricks)
-    for (const std::string& s : g.sizes) add(s);
-  for (const BrickEvent& e : scene.events) add(e.size);
+  c->stock = SceneBrickSizes(scene);
 }
 
 }  // namespace brickkit

@@ -10,6 +10,7 @@
 #include "brickkit/errors.hpp"
 #include "brickkit/paths.hpp"
 #include "brickkit/recording.hpp"
+#include "brickkit/trial.hpp"
 #include "control/json_place.hpp"
 
 namespace brickkit {
@@ -172,10 +173,14 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
     cell.bin_top_z = recorded_cell.bin_top_z, cell.stock = recorded_cell.stock;
   }
   if (!options.strategy.empty()) cell.strategy = options.strategy;
-  // The perception the run used: the default configuration; in simulation (RunSimTrial) the
-  // crop starts 20 cm before the fence.
+  // The perception the run used: the default configuration, its family narrowed to the
+  // cell's stock; in simulation, RunSimTrial's (its crop starts 20 cm before the fence).
   PerceptionConfig perception_config = DefaultPerceptionConfig();
-  if (backend == "sim") perception_config.table.x_min = cell.fence_min.x() - 0.2;
+  if (backend == "sim") {
+    perception_config = SimPerceptionConfig(perception_config, cell);
+  } else {
+    KeepStockedFamily(cell.stock, mw.file + ": cell.stock", &perception_config);
+  }
   Perception perception(perception_config);
   const Chain chain = Chain::FromUrdfFile(ProjectPath("models/panda/panda.urdf"));
   const CameraModel camera = LoadCameraModel(dir + "/camera.yaml");

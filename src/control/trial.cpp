@@ -89,6 +89,12 @@ std::optional<FaultSpec> DrawFault(const std::vector<FaultSpec>& faults, uint64_
   return f;
 }
 
+PerceptionConfig SimPerceptionConfig(PerceptionConfig base, const CellConfig& cell) {
+  base.table.x_min = cell.fence_min.x() - 0.2;
+  KeepStockedFamily(cell.stock, "the cell's stock", &base);
+  return base;
+}
+
 TrialResult RunSimTrial(const TrialSpec& spec) {
   ThrowUnless(spec.chain != nullptr, "RunSimTrial: no kinematic chain");
   TrialResult result;
@@ -120,8 +126,7 @@ TrialResult RunSimTrial(const TrialSpec& spec) {
     }
   } finally{spec.on_finish};
 
-  PerceptionConfig perception_config = spec.perception;
-  perception_config.table.x_min = spec.cell.fence_min.x() - 0.2;
+  const PerceptionConfig perception_config = SimPerceptionConfig(spec.perception, spec.cell);
   std::unique_ptr<ObservedCamera> observed;
   if (spec.on_detection) {
     observed = std::make_unique<ObservedCamera>(*b.camera, Perception(perception_config),

@@ -1,5 +1,6 @@
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -110,6 +111,20 @@ PerceptionConfig DefaultPerceptionConfig() {
   };
   c.family = FamilyPreset("lego");
   return c;
+}
+
+void KeepStockedFamily(const std::vector<std::string>& stock, const std::string& what,
+                       PerceptionConfig* config) {
+  if (stock.empty()) return;
+  for (const std::string& name : stock) {
+    const bool known = std::any_of(config->family.begin(), config->family.end(),
+                                   [&](const FamilyMember& m) { return m.name == name; });
+    ThrowUnless(known, what + ": stocked size " + name + " is not in the perception family");
+  }
+  std::vector<FamilyMember> kept;
+  for (const FamilyMember& m : config->family)
+    if (std::find(stock.begin(), stock.end(), m.name) != stock.end()) kept.push_back(m);
+  config->family = std::move(kept);
 }
 
 PerceptionConfig LoadPerceptionConfig(const std::string& path) {

@@ -1,5 +1,7 @@
 #include "brickkit/scene.hpp"
 
+#include <algorithm>
+
 #include "brickkit/brick_family.hpp"
 #include "brickkit/calibration.hpp"
 #include "brickkit/charuco_board.hpp"
@@ -290,6 +292,17 @@ SceneSpec LoadSceneSpec(const std::string& path) {
   if (!OnTable(s.table, s.bin.centre.x(), s.bin.centre.y(), half_bin.maxCoeff()))
     root["bin"].Fail("the bin is not on the table");
   return s;
+}
+
+std::vector<std::string> SceneBrickSizes(const SceneSpec& scene) {
+  std::vector<std::string> sizes;
+  auto add = [&](const std::string& size) {
+    if (std::find(sizes.begin(), sizes.end(), size) == sizes.end()) sizes.push_back(size);
+  };
+  for (const BrickGroup& g : scene.bricks)
+    for (const std::string& s : g.sizes) add(s);
+  for (const BrickEvent& e : scene.events) add(e.size);
+  return sizes;
 }
 
 }  // namespace brickkit

@@ -196,6 +196,34 @@ TEST(Rows, TwoBricksOneStudWideEndToEndAreReadAsTwo) {
   }
 }
 
+TEST(Rows, BricksThatMakeAnUnstockedSizeAreReadAsTheStockedOnes) {
+  // Two 2x3, or a 2x2 and a 2x4, end to end have a 2x6's outline. demo3_clutter stocks no 2x6,
+  // and a run narrows the family to the scene's sizes (KeepStockedFamily): the outline is then
+  // a row of two, cut where its seam is likeliest. At the scenes' one sample a pixel the two
+  // are found, each within 2 mm, at 7 and at 8 of these 8 turns (the other: a 2x2 and a 2x4
+  // for the two 2x3); with the whole family, at 2 and 2 (the rest: one 2x6).
+  PerceptionConfig stocked = DefaultPerceptionConfig();
+  KeepStockedFamily(
+      SceneBrickSizes(LoadSceneSpec(testing::SourcePath("scenes/demo3_clutter.yaml"))),
+      "demo3_clutter", &stocked);
+  for (const std::vector<std::string>& sizes :
+       std::vector<std::vector<std::string>>{{"2x3", "2x3"}, {"2x2", "2x4"}}) {
+    LineOfBricks line(sizes, "demo1_simple", 1, stocked, 1);
+    LineOfBricks whole(sizes, "demo1_simple", 1, DefaultPerceptionConfig(), 1);
+    int apart = 0, apart_whole = 0;
+    for (const double yaw : Turns(8)) {
+      const LineOfBricks::Seen s = line.Lay(yaw);
+      std::string what;
+      for (const Brick& b : s.bricks) what += " [" + b.size + " " + b.note + "]";
+      EXPECT_EQ(s.bricks.size(), 2u) << Describe(sizes, yaw) << ":" << what;
+      apart += line.EachBrickSeen(s);
+      apart_whole += whole.EachBrickSeen(whole.Lay(yaw));
+    }
+    EXPECT_GE(apart, 7) << Describe(sizes, 0) << ": seen apart at " << apart << " of 8 turns";
+    EXPECT_GT(apart, apart_whole) << Describe(sizes, 0);
+  }
+}
+
 TEST(Seams, TheDemoScenesBricksAreAllReadWhole) {
   // demo1 seed 1 (the README's demo) holds seven 2x4 and nothing else; a red one lies square
   // to the pixels, where a stud gap's aliasing once read as a seam with depth.

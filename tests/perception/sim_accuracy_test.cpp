@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "brickkit/perception.hpp"
+#include "brickkit/scene.hpp"
 
 namespace brickkit {
 namespace {
@@ -237,8 +238,10 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // in depth, lighting with depth finds all 63 (recall 1.000, precision 1.000), one of them
   // measured from its grown top face: centre p95 0.77 mm. With the dark holes of a blob's
   // deep core filled, lighting finds all 63 from colour alone too (precision 0.956), centre
-  // p95 0.47 mm in both modes.
-  if (scene == "scenes/demo3_clutter.yaml") return {0.90, with_depth ? 0.96 : 0.93, 0.0085, 2.6};
+  // p95 0.47 mm in both modes. With the family narrowed to the scene's stock (no 2x6 in
+  // demo3_clutter, so a 2x6 outline is two bricks), clutter recall 0.958, precision 0.989
+  // (1.000 with depth), centre p95 3.5 mm.
+  if (scene == "scenes/demo3_clutter.yaml") return {0.94, with_depth ? 0.98 : 0.97, 0.005, 2.6};
   // With depth, pieces of hidden bricks flagged and shadows flat on the table rejected,
   // lighting reaches the recall and precision on 5000-5009 (1.000 / 1.000) and on
   // unseen 18000-21039 (recall >= 0.9967, precision >= 0.9967); its yaw p95 here is 2.21 deg
@@ -267,8 +270,12 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
       keep_env ? fs::path(keep_env)
                : fs::temp_directory_path() / ("brickkit_sim_eval_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  Perception perception;
   for (const std::string& scene : scenes) {
+    // As a run configures it (RunSimTrial): the family is the sizes the scene stocks.
+    PerceptionConfig config = DefaultPerceptionConfig();
+    const fs::path scene_file = fs::path(BRICKKIT_SOURCE_DIR) / scene;
+    KeepStockedFamily(SceneBrickSizes(LoadSceneSpec(scene_file.string())), scene, &config);
+    Perception perception(config);
     // Each frame is measured from its colour image alone and with its depth image too (as the
     // controller sees it).
     Tally rgb, rgbd;
