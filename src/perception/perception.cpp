@@ -145,6 +145,21 @@ bool FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, in
   return dark_between;
 }
 
+// Whether a bar with a square of its width beside its end (their sides in px, each measured
+// a pixel long, as below) can be an L of two family bricks at right angles: one along the bar,
+// without the square's side, and one across it, the bar's width and the square's side long.
+bool ArmsAreBricks(double bar_length, double bar_width, double square_side,
+                   const perception::BlobContext& ctx) {
+  const double px_per_m = ctx.scale->px_per_m, slack = 0.004 * px_per_m;
+  bool along = false, across = false;
+  for (const FamilyMember& m : ctx.config->family) {
+    if (std::abs(m.width * px_per_m - (bar_width - 1.0)) > slack) continue;
+    along = along || std::abs(m.length * px_per_m - (bar_length - square_side)) <= slack;
+    across = across || std::abs(m.length * px_per_m - (bar_width + square_side - 3.0)) <= slack;
+  }
+  return along && across;
+}
+
 // Whether the parts are the bars of an L or T moulded or stuck together: two elongated parts
 // (aspect >= 1.5) perpendicular within 12 deg, of one width (within 25%: a T's stem takes
 // pixels of its bar where the split cuts them; 15% let a T through as two graspable 2x4s,
@@ -154,7 +169,8 @@ bool FineMask(const cv::Mat& bgr, const cv::Rect& rect, const ColourLut& lut, in
 // Bricks of a cluster share their yaw; a square beside a bar's very end can be a 2x2 beside a
 // 2x6 too, which is then reported as one connected shape, not graspable.
 bool IsConnectedShape(const std::vector<cv::Mat>& parts,
-                      std::vector<std::vector<cv::Point>>& contours) {
+                      std::vector<std::vector<cv::Point>>& contours,
+                      const perception::BlobContext* ctx = nullptr) {
   struct Bar {
     cv::Point2f centre, axis;  // axis: unit vector along the longer side
     double length, width;
@@ -193,7 +209,8 @@ bool IsConnectedShape(const std::vector<cv::Mat>& parts,
         const double along = std::abs(d.dot(p.axis));
         const double across = std::abs(d.x * p.axis.y - d.y * p.axis.x);
         if (std::abs(along - 0.5 * (p.length - q.length)) < 0.3 * p.width &&
-            std::abs(across - 0.5 * (p.width + q.width)) < 0.35 * p.width) {
+            std::abs(across - 0.5 * (p.width + q.width)) < 0.35 * p.width &&
+            (!ctx || !ctx->scale || ArmsAreBricks(p.length, p.width, q.length, *ctx))) {
           return true;
         }
       }
@@ -284,7 +301,7 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   // that do are.
   std::vector<cv::Mat> masks;
   for (const perception::FittedBrick& f : fitted) masks.push_back(f.mask);
-  if (IsConnectedShape(masks, contours)) {
+  if (IsConnectedShape(masks, contours, &ctx)) {
     perception::AnalysePart(ctx, colour, part, box, perception::PartKind::kConnected, contours);
     return;
   }
@@ -469,7 +486,7 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
   std::vector<cv::Mat> parts = perception::SplitBlob(blob, under, min_part, split, keep_split, 1);
   // fit_tried: these parts are not an L or T, and the whole blob was not a fitted cluster.
   bool fit_tried = false;
-  if (ctx.camera && parts.size() > 1 && !IsConnectedShape(parts, contours)) {
+  if (ctx.camera && parts.size() > 1 && !IsConnectedShape(parts, contours, &ctx)) {
     if (fitted_whole()) return;
     fit_tried = true;
   }
@@ -486,7 +503,7 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
   // connected object (an L or T), reported whole and flagged not graspable. (Parts the first
   // level's check passed and no deeper cut changed are not checked again.)
   const bool checked = fit_tried && parts.size() == first_level;
-  if (parts.size() > 1 && !checked && IsConnectedShape(parts, contours)) {
+  if (parts.size() > 1 && !checked && IsConnectedShape(parts, contours, &ctx)) {
     perception::AnalysePart(ctx, colour, blob, box, perception::PartKind::kConnected, contours);
     return;
   }

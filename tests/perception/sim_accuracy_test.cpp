@@ -14,9 +14,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 #include <sstream>
 
 #include "brickkit/perception.hpp"
@@ -251,6 +253,15 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   return {};
 }
 
+// The perception config a run of the scene uses: the family narrowed to its sizes.
+PerceptionConfig StockedConfig(const std::string& scene) {
+  PerceptionConfig config = DefaultPerceptionConfig();
+  KeepStockedFamily(
+      SceneBrickSizes(LoadSceneSpec((fs::path(BRICKKIT_SOURCE_DIR) / scene).string())), scene,
+      &config);
+  return config;
+}
+
 TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
   const char* scenes_env = std::getenv("BRICKKIT_EVAL_SCENES");
   const char* seeds_env = std::getenv("BRICKKIT_EVAL_SEEDS");
@@ -272,10 +283,7 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
   fs::create_directories(dir);
   for (const std::string& scene : scenes) {
     // As a run configures it (RunSimTrial): the family is the sizes the scene stocks.
-    PerceptionConfig config = DefaultPerceptionConfig();
-    const fs::path scene_file = fs::path(BRICKKIT_SOURCE_DIR) / scene;
-    KeepStockedFamily(SceneBrickSizes(LoadSceneSpec(scene_file.string())), scene, &config);
-    Perception perception(config);
+    Perception perception(StockedConfig(scene));
     // Each frame is measured from its colour image alone and with its depth image too (as the
     // controller sees it).
     Tally rgb, rgbd;
@@ -511,22 +519,70 @@ TEST(SimFrames, ASmoothRedToolIsNoRowOfBricks) {
 
 // Clutter seed 19031: a blue L of two 2x4 (one across the other's end) is tiled exactly by a
 // 2x6 and a 2x2, and was fitted as that cluster: two graspable bricks on a connected shape.
-// Fitted bricks that make an L or T are one connected shape, as split parts that do are.
+// Fitted bricks that make an L or T are one connected shape, as split parts that do are. So
+// with the scene's stock (no 2x6), where the L is tiled by three bricks (a 2x4 or two 2x3
+// along the bar, a 2x2 beside its end): seed 16013's blue L, and 19031's.
 TEST(SimFrames, AnLFittedAsABarAndASquareIsOneConnectedShape) {
-  const Rendered f = Render("scenes/demo3_clutter.yaml", 19031);
-  const nlohmann::json* shape = DistractorOf(f, "L", "blue");
-  ASSERT_NE(shape, nullptr) << "the scene no longer has the L: this test needs another seed";
-  const double u = (*shape)["u"], v = (*shape)["v"];
-  Perception perception;
-  for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
-    const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
-    int flagged = 0;
-    for (const Brick& b : r.bricks) {
-      if (b.colour != "blue" || std::hypot(b.u - u, b.v - v) > 25) continue;
-      EXPECT_FALSE(b.graspable) << b.size << " " << b.note;
-      flagged += b.note.rfind("connected shape", 0) == 0;
+  struct Case {
+    uint64_t seed;
+    bool stocked;
+  };
+  for (const Case& c : {Case{19031, false}, Case{19031, true}, Case{16013, true}}) {
+    const Rendered f = Render("scenes/demo3_clutter.yaml", c.seed);
+    const nlohmann::json* shape = DistractorOf(f, "L", "blue");
+    ASSERT_NE(shape, nullptr) << "seed " << c.seed << " no longer has the L: it needs another";
+    const double u = (*shape)["u"], v = (*shape)["v"];
+    Perception perception(c.stocked ? StockedConfig("scenes/demo3_clutter.yaml")
+                                    : DefaultPerceptionConfig());
+    for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
+      const std::string what = "seed " + std::to_string(c.seed) + (c.stocked ? ", stocked" : "") +
+                               (depth.empty() ? ", colour" : ", depth");
+      const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
+      int flagged = 0;
+      for (const Brick& b : r.bricks) {
+        if (b.colour != "blue" || std::hypot(b.u - u, b.v - v) > 25) continue;
+        EXPECT_FALSE(b.graspable) << what << ": " << b.size << " " << b.note;
+        flagged += b.note.rfind("connected shape", 0) == 0;
+      }
+      EXPECT_EQ(flagged, 1) << what;
     }
-    EXPECT_EQ(flagged, 1) << (depth.empty() ? "colour" : "depth");
+  }
+}
+
+// Clutter seed 20015, in shadow: a red 2x4 and a 2x3 end to end, a 2x2 beside the 2x3 short
+// of its end. The outline is a bar with a square of its width beside its end, as an L's cut at
+// its inner corner is; but no two family bricks at right angles make it (along the bar, less
+// the square, is 2 x 5 studs), so it is bricks sharing a yaw: the 2x2 fitted at its place, the
+// bar a row of a 2x4 and a 2x3 (at one sample a pixel its seam does not show which is where:
+// it is read the other way round). It was one connected shape, not graspable.
+TEST(SimFrames, ABarAndASquareNoTwoBricksMakeAreBricks) {
+  const Rendered f = Render("scenes/demo3_clutter.yaml", 20015);
+  std::map<std::string, const nlohmann::json*> truth;  // ids 0-2: the cluster
+  for (const auto& t : f.truth["bricks"])
+    if (t["colour"] == "red" && t["id"].get<int>() <= 2) truth[t["size_name"]] = &t;
+  ASSERT_EQ(truth.size(), 3u)
+      << "the scene no longer has the cluster: this test needs another seed";
+  Perception perception(StockedConfig("scenes/demo3_clutter.yaml"));
+  for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
+    const std::string what = depth.empty() ? "colour" : "depth";
+    const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
+    const Brick* square = Near(r, "red", (*truth["2x2"])["u"], (*truth["2x2"])["v"], 4);
+    ASSERT_NE(square, nullptr) << what;
+    EXPECT_EQ(square->size, "2x2") << what;
+    EXPECT_TRUE(square->graspable) << what;
+    ExpectAtTruth(*square, *truth["2x2"], 0.002);
+    std::multiset<std::string> bar;
+    for (const Brick& b : r.bricks) {
+      if (&b == square || b.colour != "red") continue;
+      for (const char* size : {"2x4", "2x3"}) {
+        if (std::hypot(b.u - double((*truth[size])["u"]), b.v - double((*truth[size])["v"])) < 4) {
+          bar.insert(b.size);
+          EXPECT_TRUE(b.graspable) << what << ": " << b.size << " " << b.note;
+          break;
+        }
+      }
+    }
+    EXPECT_EQ(bar, (std::multiset<std::string>{"2x3", "2x4"})) << what;
   }
 }
 
