@@ -778,6 +778,13 @@ TopTexture MeasureTop(const BlobContext& ctx, const cv::Mat& part, const cv::Rec
 
 }  // namespace
 
+bool ShowsNoStuds(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& own,
+                  const cv::Rect& box) {
+  if (ctx.table_lum <= 0 || cv::countNonZero(part(own)) < kMinStudArea) return false;
+  const TopTexture top = MeasureTop(ctx, part, own, box);
+  return top.stud_share < kNoStuds && top.table_lum >= kLitTable * ctx.table_lum;
+}
+
 cv::Rect TableCrop(const CameraModel& camera, const TableRegion& t,
                    const std::vector<FamilyMember>& family) {
   std::vector<cv::Point2f> pts;
@@ -1069,11 +1076,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     // A top larger than a brick's with no stud on it: no bricks (see kNoStuds).
     const bool row_sized = kind != PartKind::kConnected && m < 0 &&
                            !DecomposeRow(cfg.family, length, width, 1).empty();
-    if (row_sized && area >= kMinStudArea && ctx.table_lum > 0) {
-      const TopTexture top = MeasureTop(ctx, part, own, box);
-      if (top.stud_share < kNoStuds && top.table_lum >= kLitTable * ctx.table_lum)
-        return reject("no studs on its top: not bricks (a tool?)", true);
-    }
+    if (row_sized && ShowsNoStuds(ctx, part, own, box)) return reject(kNoteNoStuds, true);
     // Bricks of a cluster touch in a line with no visible seam: a rectangle whose sides are
     // a sum of family sides (plus the gaps) is that row of bricks (lying flat).
     if (graspable && flat && !partly_hidden && kind != PartKind::kConnected &&

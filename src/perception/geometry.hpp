@@ -57,6 +57,13 @@ struct PartMatch {
 PartMatch FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
                             std::vector<std::vector<cv::Point>>& contours);
 
+// Whether a part (own: its bounding box in the patch) of at least kMinStudArea px shows no
+// stud on its inner top where the table around it is lit (see kNoStuds in geometry.cpp): a
+// smooth thing of a brick's colour, a tool's handle, not bricks. Rejected as kNoteNoStuds.
+bool ShowsNoStuds(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& own,
+                  const cv::Rect& box);
+inline constexpr const char* kNoteNoStuds = "no studs on its top: not bricks (a tool?)";
+
 // Fits, measures and checks one part (CV_8U mask of box's size, in the image at box.tl());
 // appends a Brick or a Rejection to ctx.result.
 void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Mat& part,

@@ -284,6 +284,45 @@ class FirstReading {
   std::vector<Rejection> rejected_;
 };
 
+// The bricks of a fitted cluster share their yaw (the fit places them so); each one's own
+// outline fit measures it from its share of the outline alone, and the seams between them
+// are no edges. So each takes the cluster's yaw: the mean of theirs modulo a quarter turn
+// (a 2x2's outline tells its yaw only so), weighted by how elongated each is, turned to lie
+// within an eighth of a turn of its own; its image angle and corners turn with it. (Elongated
+// fitted bricks' yaw error p95, clutter kept frames 16000-18039 and unseen 24000-24079: 2.28,
+// 2.21, 2.07, 2.20 -> 1.56, 1.73, 1.60, 2.00 deg. Clutter yaw p95 from colour, the mean of the
+// kept sets 16000-21039: 2.07 -> 1.80 deg; unseen: 2.07 -> 1.88 deg.)
+void ShareTheClustersYaw(std::vector<Brick>& bricks, size_t first, const CameraModel& camera) {
+  if (bricks.size() < first + 2) return;
+  const double ref = bricks[first].yaw;
+  double sx = 0, sy = 0;
+  for (size_t i = first; i < bricks.size(); ++i) {
+    const Brick& b = bricks[i];
+    if (!b.has_pose || b.width <= 0) return;
+    const double a = ref + std::remainder(b.yaw - ref, M_PI / 2);
+    sx += b.length / b.width * std::cos(4 * a), sy += b.length / b.width * std::sin(4 * a);
+  }
+  const double mean = std::atan2(sy, sx) / 4;
+  for (size_t i = first; i < bricks.size(); ++i) {
+    Brick& b = bricks[i];
+    const double yaw = b.yaw + std::remainder(mean - b.yaw, M_PI / 2);
+    // The long axis's image direction, from the centre and a point along it on its top plane.
+    const Eigen::Vector3d along(std::cos(yaw), std::sin(yaw), 0);
+    const auto p0 = camera.Project(b.centre_B), p1 = camera.Project(b.centre_B + 0.01 * along);
+    if (!p0 || !p1) continue;
+    double angle = std::atan2(p1->y() - p0->y(), p1->x() - p0->x()) * 180.0 / M_PI;
+    const double turn = std::remainder(angle - b.angle_deg, 180.0);
+    angle = std::fmod(b.angle_deg + turn + 360.0, 180.0);
+    const double c = std::cos(turn * M_PI / 180.0), s = std::sin(turn * M_PI / 180.0);
+    for (Eigen::Vector2d& q : b.corners_px) {
+      const Eigen::Vector2d d = q - Eigen::Vector2d(b.u, b.v);
+      q = Eigen::Vector2d(b.u, b.v) + Eigen::Vector2d(c * d.x() - s * d.y(), s * d.x() + c * d.y());
+    }
+    b.angle_deg = angle;
+    b.yaw = std::fmod(yaw + 2 * M_PI, M_PI);
+  }
+}
+
 // Replaces what AnalysePart added for the part (from n_bricks, n_rejected on; nothing when it
 // is called before AnalysePart) by the bricks of a fitted cluster, when every one of them is
 // measured as a graspable brick of the family.
@@ -305,6 +344,15 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
     perception::AnalysePart(ctx, colour, part, box, perception::PartKind::kConnected, contours);
     return;
   }
+  // Bricks have studs: a blob fitted as bricks whose top shows none is a smooth thing (clutter
+  // 16005: a blue tool's handle, fitted as three 2x4 in a row), as a row of bricks with none is.
+  const cv::Rect own = cv::boundingRect(part);
+  if (perception::ShowsNoStuds(ctx, part, own, box)) {
+    const cv::Moments mo = cv::moments(part(own), true);
+    r.rejected.push_back({colour, box.x + own.x + mo.m10 / mo.m00, box.y + own.y + mo.m01 / mo.m00,
+                          mo.m00, perception::kNoteNoStuds, true});
+    return;
+  }
   bool all_bricks = true;
   for (const perception::FittedBrick& f : fitted) {
     if (!f.certain) continue;
@@ -320,6 +368,7 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
     first.Restore();
     return;
   }
+  ShareTheClustersYaw(r.bricks, n_bricks, *ctx.camera);
   for (const perception::FittedBrick& f : fitted)
     if (!f.certain)
       perception::AnalysePart(ctx, colour, f.mask, box, perception::PartKind::kSplit, contours);

@@ -486,35 +486,49 @@ TEST(SimFrames, ATallRedToolIsNoRowOfBricksInDepth) {
 // Clutter seed 16006: a red tool 16-26 mm wide, its top 13.9 mm above the table (within a
 // flat brick's height and the slack for its studs), its bar the size of a row of three bricks.
 // It was read as a 2x4, a 2x6 and a 2x3 in a row, graspable. Its top shows no stud: no bricks,
-// from colour alone and with depth.
-TEST(SimFrames, ASmoothRedToolIsNoRowOfBricks) {
-  const Rendered f = Render("scenes/demo3_clutter.yaml", 16006);
-  const nlohmann::json* tool = DistractorOf(f, "tool", "red");
-  ASSERT_NE(tool, nullptr) << "the scene no longer has the tool: this test needs another seed";
-  const double u = (*tool)["u"], v = (*tool)["v"];
-  Perception perception;
-  for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
-    const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
-    EXPECT_EQ(Near(r, "red", u, v, 40), nullptr) << (depth.empty() ? "colour" : "depth");
-    bool rejected = false;
-    for (const Rejection& j : r.rejected)
-      rejected = rejected || (std::hypot(j.u - u, j.v - v) < 10 &&
-                              j.reason.find("no studs on its top") != std::string::npos);
-    EXPECT_TRUE(rejected) << (depth.empty() ? "colour" : "depth");
+// from colour alone and with depth. So with the scene's stock (a bar too long for a row of
+// three stocked bricks, or in depth too tall), and for seed 16005's blue tool, which from colour
+// the cluster fit explained as three 2x4 in a row (the stud test was made on rows only).
+TEST(SimFrames, ASmoothToolIsNoRowOfBricks) {
+  struct Case {
+    uint64_t seed;
+    std::string colour;
+    bool stocked;
+  };
+  for (const Case& c :
+       {Case{16006, "red", false}, Case{16006, "red", true}, Case{16005, "blue", true}}) {
+    const std::string what =
+        "seed " + std::to_string(c.seed) + (c.stocked ? ", stocked" : ", whole family");
+    const Rendered f = Render("scenes/demo3_clutter.yaml", c.seed);
+    const nlohmann::json* tool = DistractorOf(f, "tool", c.colour);
+    ASSERT_NE(tool, nullptr) << what << " no longer has the tool: it needs another seed";
+    const double u = (*tool)["u"], v = (*tool)["v"];
+    Perception perception(c.stocked ? StockedConfig("scenes/demo3_clutter.yaml")
+                                    : DefaultPerceptionConfig());
+    for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
+      const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
+      EXPECT_EQ(Near(r, c.colour, u, v, 40), nullptr) << what << (depth.empty() ? ", colour" : "");
+      bool rejected = false;
+      for (const Rejection& j : r.rejected)
+        rejected = rejected || (std::hypot(j.u - u, j.v - v) < 10 &&
+                                j.reason.find("(a tool?)") != std::string::npos);
+      EXPECT_TRUE(rejected) << what << (depth.empty() ? ", colour" : ", depth");
+    }
+    // The bricks of its colour clear of others of it are each still found, studs and all.
+    const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+    int clear = 0;
+    for (const auto& b : f.truth["bricks"]) {
+      if (b["colour"] != c.colour || !b["visible"].get<bool>() ||
+          !ClearOfItsColour(f.truth["bricks"], b))
+        continue;
+      ++clear;
+      const Brick* found = Near(r, c.colour, b["u"], b["v"], 6);
+      ASSERT_NE(found, nullptr) << what << ": " << b["size_name"] << " at " << b["u"] << ", "
+                                << b["v"];
+      EXPECT_TRUE(found->graspable);
+    }
+    EXPECT_GE(clear, 1) << what;
   }
-  // The red bricks clear of others of their colour are each still found, studs and all.
-  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
-  int clear = 0;
-  for (const auto& b : f.truth["bricks"]) {
-    if (b["colour"] != "red" || !b["visible"].get<bool>() ||
-        !ClearOfItsColour(f.truth["bricks"], b))
-      continue;
-    ++clear;
-    const Brick* found = Near(r, "red", b["u"], b["v"], 6);
-    ASSERT_NE(found, nullptr) << "red " << b["size_name"] << " at " << b["u"] << ", " << b["v"];
-    EXPECT_TRUE(found->graspable);
-  }
-  EXPECT_GE(clear, 1);
 }
 
 // Clutter seed 19031: a blue L of two 2x4 (one across the other's end) is tiled exactly by a
@@ -583,6 +597,34 @@ TEST(SimFrames, ABarAndASquareNoTwoBricksMakeAreBricks) {
       }
     }
     EXPECT_EQ(bar, (std::multiset<std::string>{"2x3", "2x4"})) << what;
+  }
+}
+
+// Clutter seed 18021: a blue 2x3 end to end with two 1x4 side by side, fitted as that
+// cluster. Measured alone, each brick's outline is only its share of the blob's (the seams
+// are no edges there): the 2x3's yaw was 3.1 deg off, the 1x4s' 0.4. The bricks of a fitted
+// cluster share their yaw, and now each is given the cluster's (ShareTheClustersYaw).
+TEST(SimFrames, TheBricksOfAFittedClusterShareItsYaw) {
+  const Rendered f = Render("scenes/demo3_clutter.yaml", 18021);
+  Perception perception(StockedConfig("scenes/demo3_clutter.yaml"));
+  for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
+    const std::string what = depth.empty() ? "colour" : "depth";
+    const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
+    std::vector<const Brick*> fitted;
+    for (const auto& t : f.truth["bricks"]) {
+      const int id = t["id"];
+      if (t["colour"] != "blue" || id < 4 || id > 6) continue;  // the cluster
+      const Brick* b = Near(r, "blue", t["u"], t["v"], 6);
+      ASSERT_NE(b, nullptr) << what << ": " << t["size_name"] << " id " << id;
+      EXPECT_EQ(b->size, t["size_name"]) << what << ": id " << id;
+      EXPECT_EQ(b->note, "fitted cluster") << what << ": id " << id;
+      const double err = std::remainder(b->yaw - double(t["yaw"]), M_PI);
+      EXPECT_LT(std::abs(err), 1.0 * M_PI / 180) << what << ": " << b->size << " id " << id;
+      fitted.push_back(b);
+    }
+    ASSERT_EQ(fitted.size(), 3u) << "the scene no longer has the cluster: it needs another seed";
+    for (const Brick* b : fitted)
+      EXPECT_NEAR(std::remainder(b->yaw - fitted[0]->yaw, M_PI), 0.0, 1e-9) << what;
   }
 }
 
