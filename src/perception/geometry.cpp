@@ -137,6 +137,8 @@ constexpr double kPartlyHidden = 0.15;  // share of the ring: partly hidden, no 
 constexpr double kMostlyHidden = 0.34;  // share of the ring: mostly hidden, rejected
 constexpr double kSideHidden = 0.5;     // share of a side's outside: something taller past it
 constexpr double kOnTheTable = 0.004;   // m: a part's top below this is the table's
+// m: a pixel this far above the table is no shadow's or tint's on it (half a brick's height)
+constexpr double kRaised = 0.005;
 double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::Mat& part,
                     const cv::Rect& box, double z_above) {
   cv::Mat ring;
@@ -777,6 +779,23 @@ TopTexture MeasureTop(const BlobContext& ctx, const cv::Mat& part, const cv::Rec
 }
 
 }  // namespace
+
+cv::Mat RaisedPixels(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box) {
+  cv::Mat raised = cv::Mat::zeros(part.size(), CV_8U);
+  if (!ctx.camera || ctx.depth.empty()) return raised;
+  const double z_min = ctx.config->table.z + kRaised;
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const float* d = ctx.depth.ptr<float>(box.y + y) + box.x;
+    uint8_t* out = raised.ptr<uint8_t>(y);
+    for (int x = 0; x < part.cols; ++x) {
+      if (m[x] && d[x] > 0 && std::isfinite(d[x]) &&
+          ctx.camera->PointAtDepth_B(box.x + x, box.y + y, d[x]).z() >= z_min)
+        out[x] = 255;
+    }
+  }
+  return raised;
+}
 
 bool ShowsNoStuds(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& own,
                   const cv::Rect& box) {

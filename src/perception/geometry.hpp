@@ -57,6 +57,10 @@ struct PartMatch {
 PartMatch FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
                             std::vector<std::vector<cv::Point>>& contours);
 
+// The pixels of a part (CV_8U mask of box's size) whose point in B, from depth, lies at least
+// half a brick's height above the table: none without a camera and depth.
+cv::Mat RaisedPixels(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box);
+
 // Whether a part (own: its bounding box in the patch) of at least kMinStudArea px shows no
 // stud on its inner top where the table around it is lit (see kNoStuds in geometry.cpp): a
 // smooth thing of a brick's colour, a tool's handle, not bricks. Rejected as kNoteNoStuds.

@@ -582,6 +582,13 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
   }
 }
 
+// Whether a rejection from n_rejected on says a part is flat on the table in depth.
+bool FlatOnTheTable(const DetectionResult& r, size_t n_rejected) {
+  for (size_t i = n_rejected; i < r.rejected.size(); ++i)
+    if (r.rejected[i].reason.rfind("flat on the table", 0) == 0) return true;
+  return false;
+}
+
 // The connected pieces, of at least min_area pixels, of a blob's saturated pixels (opened 3x3).
 std::vector<cv::Mat> SaturatedPieces(const cv::Mat& core, double min_area) {
   cv::Mat opened;
@@ -727,7 +734,18 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
             continue;
           }
         }
+        const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
         AnalyseBlob(ctx, config_.colours[k].name, ws.blob, box, ws.split, ws.part_contours);
+        // A shadow or tint of a brick's colour on the table, with bricks standing in it
+        // (lighting seed 25013: a warm light's balance turns the arm's shadow band blue, and a
+        // blue 2x3 and 2x6 at its edge are one blob with it, flat on the table in depth): the
+        // pieces of it standing above the table are blobs of their own.
+        if (!depth.empty() && result.bricks.size() == n_bricks &&
+            FlatOnTheTable(result, n_rejected)) {
+          const cv::Mat raised = perception::RaisedPixels(ctx, ws.blob, box);
+          for (const cv::Mat& piece : SaturatedPieces(raised, 0.5 * min_area))
+            AnalyseBlob(ctx, config_.colours[k].name, piece, box, ws.split, ws.part_contours);
+        }
       }
     }
   }

@@ -805,6 +805,28 @@ TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
   }
 }
 
+// Lighting seed 25013: a warm light's balance turns the arm's shadow band blue, and a blue 2x3
+// and a blue 2x6 at its edge are one blob with it, rejected whole as flat on the table in
+// depth. The pieces of such a blob standing above the table are blobs of their own: with depth
+// both bricks are found, graspable, of their sizes.
+TEST(SimFrames, BricksInAShadowOfTheirColourStandAboveTheTableInDepth) {
+  const Rendered f = Render("scenes/lighting.yaml", 25013);
+  Perception perception(StockedConfig("scenes/lighting.yaml"));
+  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+  EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(), [](const Rejection& j) {
+    return j.colour == "blue" && j.area_px > 2000 && j.reason.rfind("flat on the table", 0) == 0;
+  })) << "no shadow band of blue is left in the frame: this test needs another seed";
+  for (const auto& [u, v] : {std::pair{408.0, 146.0}, std::pair{447.0, 283.0}}) {
+    const nlohmann::json* truth = TruthNear(f, "blue", u, v);
+    ASSERT_NE(truth, nullptr) << "the scene no longer has the brick at " << u << "," << v;
+    const Brick* b = Near(r, "blue", u, v, 6);
+    ASSERT_NE(b, nullptr) << (*truth)["size_name"] << " at " << u << "," << v;
+    EXPECT_EQ(b->size, (*truth)["size_name"]);
+    EXPECT_TRUE(b->graspable) << b->note;
+    ExpectAtTruth(*b, *truth, 0.002);
+  }
+}
+
 // Lighting seed 14003: the stud shadows of a blue 2x4 are too dark for the colour table to
 // tell their hue; they left a diagonal line of holes across it, and the 3 x 3 opening cut it
 // there into a 2x3 and a sliver read as a 1x2. Filled as dark holes of the blob's deep core,
