@@ -783,15 +783,20 @@ TopTexture MeasureTop(const BlobContext& ctx, const cv::Mat& part, const cv::Rec
 cv::Mat RaisedPixels(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box) {
   cv::Mat raised = cv::Mat::zeros(part.size(), CV_8U);
   if (!ctx.camera || ctx.depth.empty()) return raised;
-  const double z_min = ctx.config->table.z + kRaised;
+  // A pixel's point in B is o + d R K^-1 (u, v, 1): its height is o_z + d (a u + b v + c).
+  const CameraModel& cam = *ctx.camera;
+  const Eigen::Matrix3d& R = cam.X_BC.linear();
+  const double a = R(2, 0) / cam.fx, b = R(2, 1) / cam.fy;
+  const double c = R(2, 2) - a * cam.cx - b * cam.cy;
+  const float rise = float(ctx.config->table.z + kRaised - cam.X_BC.translation().z());
   for (int y = 0; y < part.rows; ++y) {
     const uint8_t* m = part.ptr<uint8_t>(y);
     const float* d = ctx.depth.ptr<float>(box.y + y) + box.x;
     uint8_t* out = raised.ptr<uint8_t>(y);
+    const double row = b * (box.y + y) + c;
     for (int x = 0; x < part.cols; ++x) {
-      if (m[x] && d[x] > 0 && std::isfinite(d[x]) &&
-          ctx.camera->PointAtDepth_B(box.x + x, box.y + y, d[x]).z() >= z_min)
-        out[x] = 255;
+      const float dz = float(a * (box.x + x) + row);
+      if (m[x] && d[x] > 0 && std::isfinite(d[x]) && d[x] * dz >= rise) out[x] = 255;
     }
   }
   return raised;
@@ -1190,6 +1195,20 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
             ctx.result->bricks.resize(n_bricks);
             ctx.result->rejected.resize(n_rejected);
           }
+        }
+        // Something taller along part of its outline, and no larger than a brick of the
+        // family: the visible piece of a brick partly under it (lighting seeds 25046, 25074:
+        // two thirds of a 2x2 beside a forearm, which no stocked size matches). Reported, not
+        // graspable, as the end of a longer one is.
+        const FamilyMember* member = LargestMember(cfg.family);
+        if (partly_hidden && flat && member &&
+            length <= member->length * (1 + cfg.size_tolerance) &&
+            width <= member->width * (1 + cfg.size_tolerance)) {
+          brick.graspable = false;
+          brick.note = kNoteMayContinueHidden;
+          brick.score = std::clamp(fill, 0.0, 1.0) * 0.5 * 0.6;
+          ctx.result->bricks.push_back(brick);
+          return;
         }
         return reject("size " + Mm(length) + " x " + Mm(width) + " mm matches no brick");
       }

@@ -827,6 +827,32 @@ TEST(SimFrames, BricksInAShadowOfTheirColourStandAboveTheTableInDepth) {
   }
 }
 
+// Lighting seeds 25046 and 25074: two thirds of a 2x2 seen beside a forearm. With the scene's
+// stock (no 1x2) the piece matches no size, and was rejected: the controller did not know a
+// brick was there. Something taller lies along its outline in depth: it is reported as the
+// piece of a hidden brick, not graspable.
+TEST(SimFrames, APieceOfABrickBesideAnArmThatMatchesNoSizeIsAHiddenPiece) {
+  for (const uint64_t seed : {25046, 25074}) {
+    const Rendered f = Render("scenes/lighting.yaml", seed);
+    const nlohmann::json* truth = nullptr;
+    for (const auto& t : f.truth["bricks"])
+      if (t["size_name"] == "2x2" && t.value("visible_fraction", 1.0) < 0.8 && t["visible"])
+        truth = &t;
+    ASSERT_NE(truth, nullptr) << "seed " << seed << " has no partly seen 2x2: it needs another";
+    Perception perception(StockedConfig("scenes/lighting.yaml"));
+    const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
+    const Brick* b = nullptr;
+    for (const Brick& d : r.bricks)
+      if (d.colour == (*truth)["colour"] &&
+          std::hypot(d.centre_B.x() - double((*truth)["x"]),
+                     d.centre_B.y() - double((*truth)["y"])) < 0.012)
+        b = &d;
+    ASSERT_NE(b, nullptr) << "seed " << seed;
+    EXPECT_FALSE(b->graspable) << "seed " << seed;
+    EXPECT_EQ(b->note, kNoteMayContinueHidden) << "seed " << seed;
+  }
+}
+
 // Lighting seed 14003: the stud shadows of a blue 2x4 are too dark for the colour table to
 // tell their hue; they left a diagonal line of holes across it, and the 3 x 3 opening cut it
 // there into a 2x3 and a sliver read as a 1x2. Filled as dark holes of the blob's deep core,
