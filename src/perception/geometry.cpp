@@ -137,8 +137,6 @@ constexpr double kPartlyHidden = 0.15;  // share of the ring: partly hidden, no 
 constexpr double kMostlyHidden = 0.34;  // share of the ring: mostly hidden, rejected
 constexpr double kSideHidden = 0.5;     // share of a side's outside: something taller past it
 constexpr double kOnTheTable = 0.004;   // m: a part's top below this is the table's
-// m: a pixel this far above the table is no shadow's or tint's on it (half a brick's height)
-constexpr double kRaised = 0.005;
 double CoveredShare(const cv::Mat& depth, const CameraModel& camera, const cv::Mat& part,
                     const cv::Rect& box, double z_above) {
   cv::Mat ring;
@@ -780,28 +778,6 @@ TopTexture MeasureTop(const BlobContext& ctx, const cv::Mat& part, const cv::Rec
 
 }  // namespace
 
-cv::Mat RaisedPixels(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box) {
-  cv::Mat raised = cv::Mat::zeros(part.size(), CV_8U);
-  if (!ctx.camera || ctx.depth.empty()) return raised;
-  // A pixel's point in B is o + d R K^-1 (u, v, 1): its height is o_z + d (a u + b v + c).
-  const CameraModel& cam = *ctx.camera;
-  const Eigen::Matrix3d& R = cam.X_BC.linear();
-  const double a = R(2, 0) / cam.fx, b = R(2, 1) / cam.fy;
-  const double c = R(2, 2) - a * cam.cx - b * cam.cy;
-  const float rise = float(ctx.config->table.z + kRaised - cam.X_BC.translation().z());
-  for (int y = 0; y < part.rows; ++y) {
-    const uint8_t* m = part.ptr<uint8_t>(y);
-    const float* d = ctx.depth.ptr<float>(box.y + y) + box.x;
-    uint8_t* out = raised.ptr<uint8_t>(y);
-    const double row = b * (box.y + y) + c;
-    for (int x = 0; x < part.cols; ++x) {
-      const float dz = float(a * (box.x + x) + row);
-      if (m[x] && d[x] > 0 && std::isfinite(d[x]) && d[x] * dz >= rise) out[x] = 255;
-    }
-  }
-  return raised;
-}
-
 bool ShowsNoStuds(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& own,
                   const cv::Rect& box) {
   if (ctx.table_lum <= 0 || cv::countNonZero(part(own)) < kMinStudArea) return false;
@@ -832,10 +808,14 @@ PixelScale EstimateScale(const CameraModel& camera, const TableRegion& table, co
   const auto a = camera.BackProjectToPlane(u, v, z);
   const auto b = camera.BackProjectToPlane(u + 10, v, z);
   s.px_per_m = (a && b) ? 10.0 / (*a - *b).norm() : camera.fx;
-  double smallest = 1e9;
-  for (const FamilyMember& m : family) smallest = std::min(smallest, m.length * m.width);
+  double smallest = 1e9, largest = 0;
+  for (const FamilyMember& m : family) {
+    smallest = std::min(smallest, m.length * m.width);
+    largest = std::max(largest, m.length * m.width);
+  }
   if (family.empty()) smallest = 0.0078 * 0.0158;
   s.min_brick_area_px = std::max(12.0, 0.35 * smallest * s.px_per_m * s.px_per_m);
+  s.max_brick_area_px = largest * s.px_per_m * s.px_per_m;
   return s;
 }
 

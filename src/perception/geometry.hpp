@@ -16,6 +16,7 @@ cv::Rect TableCrop(const CameraModel& camera, const TableRegion& table,
 struct PixelScale {
   double px_per_m = 0;           // at the crop's centre, on the brick-top plane
   double min_brick_area_px = 0;  // smallest blob worth looking at
+  double max_brick_area_px = 0;  // the family's largest top face
 };
 PixelScale EstimateScale(const CameraModel& camera, const TableRegion& table, const cv::Rect& crop,
                          const std::vector<FamilyMember>& family);
@@ -56,10 +57,6 @@ struct PartMatch {
 };
 PartMatch FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box,
                             std::vector<std::vector<cv::Point>>& contours);
-
-// The pixels of a part (CV_8U mask of box's size) whose point in B, from depth, lies at least
-// half a brick's height above the table: none without a camera and depth.
-cv::Mat RaisedPixels(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& box);
 
 // Whether a part (own: its bounding box in the patch) of at least kMinStudArea px shows no
 // stud on its inner top where the table around it is lit (see kNoStuds in geometry.cpp): a

@@ -806,24 +806,31 @@ TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
 }
 
 // Lighting seed 25013: a warm light's balance turns the arm's shadow band blue, and a blue 2x3
-// and a blue 2x6 at its edge are one blob with it, rejected whole as flat on the table in
-// depth. The pieces of such a blob standing above the table are blobs of their own: with depth
-// both bricks are found, graspable, of their sizes.
-TEST(SimFrames, BricksInAShadowOfTheirColourStandAboveTheTableInDepth) {
+// and a blue 2x6 at its edge are one blob with it. That blob is mostly pale, larger than
+// bricks: from colour its deeply coloured pieces are read alone; in depth (where the band was
+// rejected whole as flat on the table) so are its pieces standing above the table. Both
+// bricks are found, graspable, of their sizes, in either mode.
+TEST(SimFrames, BricksInAShadowOfTheirColourAreReadApartFromIt) {
   const Rendered f = Render("scenes/lighting.yaml", 25013);
   Perception perception(StockedConfig("scenes/lighting.yaml"));
-  const DetectionResult r = perception.Detect(f.bgr, &f.camera, f.depth);
-  EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(), [](const Rejection& j) {
-    return j.colour == "blue" && j.area_px > 2000 && j.reason.rfind("flat on the table", 0) == 0;
-  })) << "no shadow band of blue is left in the frame: this test needs another seed";
-  for (const auto& [u, v] : {std::pair{408.0, 146.0}, std::pair{447.0, 283.0}}) {
-    const nlohmann::json* truth = TruthNear(f, "blue", u, v);
-    ASSERT_NE(truth, nullptr) << "the scene no longer has the brick at " << u << "," << v;
-    const Brick* b = Near(r, "blue", u, v, 6);
-    ASSERT_NE(b, nullptr) << (*truth)["size_name"] << " at " << u << "," << v;
-    EXPECT_EQ(b->size, (*truth)["size_name"]);
-    EXPECT_TRUE(b->graspable) << b->note;
-    ExpectAtTruth(*b, *truth, 0.002);
+  for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
+    const std::string what = depth.empty() ? "colour" : "depth";
+    const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
+    EXPECT_TRUE(std::any_of(r.rejected.begin(), r.rejected.end(),
+                            [](const Rejection& j) {
+                              return j.colour == "blue" && j.area_px > 2000 &&
+                                     j.reason.rfind("mostly pale", 0) == 0;
+                            }))
+        << what << ": no pale band of blue is left in the frame: this test needs another seed";
+    for (const auto& [u, v] : {std::pair{408.0, 146.0}, std::pair{447.0, 283.0}}) {
+      const nlohmann::json* truth = TruthNear(f, "blue", u, v);
+      ASSERT_NE(truth, nullptr) << "the scene no longer has the brick at " << u << "," << v;
+      const Brick* b = Near(r, "blue", u, v, 6);
+      ASSERT_NE(b, nullptr) << what << ": " << (*truth)["size_name"] << " at " << u << "," << v;
+      EXPECT_EQ(b->size, (*truth)["size_name"]) << what;
+      EXPECT_TRUE(b->graspable) << what << ": " << b->note;
+      ExpectAtTruth(*b, *truth, 0.002);
+    }
   }
 }
 
