@@ -1180,10 +1180,9 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         // family: the visible piece of a brick partly under it (lighting seeds 25046, 25074:
         // two thirds of a 2x2 beside a forearm, which no stocked size matches). Reported, not
         // graspable, as the end of a longer one is.
-        const FamilyMember* member = LargestMember(cfg.family);
-        if (partly_hidden && flat && member &&
-            length <= member->length * (1 + cfg.size_tolerance) &&
-            width <= member->width * (1 + cfg.size_tolerance)) {
+        if (partly_hidden && flat && largest &&
+            length <= largest->length * (1 + cfg.size_tolerance) &&
+            width <= largest->width * (1 + cfg.size_tolerance)) {
           brick.graspable = false;
           brick.note = kNoteMayContinueHidden;
           brick.score = std::clamp(fill, 0.0, 1.0) * 0.5 * 0.6;

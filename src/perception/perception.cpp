@@ -717,37 +717,33 @@ DetectionResult Perception::Detect(const cv::Mat& bgr, const CameraModel* camera
         if (area < 0.5 * min_area) continue;
         ws.blob = cv::Mat::zeros(box.size(), CV_8U);
         cv::drawContours(ws.blob, ws.fine_contours, int(fi), 255, cv::FILLED);
+        // A tint of the colour on the table, not bricks, is rejected whole, and the pieces of
+        // it that are coloured enough are read alone: a brick may stand in it.
+        auto read_tint = [&](const char* why, const cv::Mat& coloured) {
+          const cv::Rect r = cv::boundingRect(ws.fine_contours[fi]);
+          result.rejected.push_back({config_.colours[k].name, box.x + r.x + 0.5 * r.width,
+                                     box.y + r.y + 0.5 * r.height, area, why, true});
+          for (const cv::Mat& piece : SaturatedPieces(coloured, 0.5 * min_area))
+            AnalyseBlob(ctx, config_.colours[k].name, piece, box, ws.split, ws.part_contours);
+        };
+        // No saturated core: a tinted shadow (lighting seed 14009: a blue 2x4 half in the arm's
+        // shadow band, which the warm light's balance makes a pale blue, is the core's own blob).
         if (config_.colours[k].core_min_chroma_deg > 0) {
-          const int n_core = cv::countNonZero(ws.fine_core & ws.blob);
-          if (n_core < std::max(6.0, 0.1 * area)) {
-            const cv::Rect r = cv::boundingRect(ws.fine_contours[fi]);
-            result.rejected.push_back({config_.colours[k].name, box.x + r.x + 0.5 * r.width,
-                                       box.y + r.y + 0.5 * r.height, area,
-                                       "too grey: no saturated core (a tinted shadow?) ", true});
-            // A brick inside a tinted shadow (lighting seed 14009: a blue 2x4 half in the
-            // arm's shadow band, which the warm light's balance makes a pale blue) is the
-            // saturated core's own blob.
-            for (const cv::Mat& piece : SaturatedPieces(ws.fine_core & ws.blob, 0.5 * min_area))
-              AnalyseBlob(ctx, config_.colours[k].name, piece, box, ws.split, ws.part_contours);
+          cv::bitwise_and(ws.fine_core, ws.blob, ws.filled);
+          if (cv::countNonZero(ws.filled) < std::max(6.0, 0.1 * area)) {
+            read_tint("too grey: no saturated core (a tinted shadow?) ", ws.filled);
             continue;
           }
         }
-        const size_t n_bricks = result.bricks.size(), n_rejected = result.rejected.size();
-        // Mostly pale and larger than bricks: a tint of the colour on the table (a shadow band
-        // under a warm light's balance), with bricks standing in it perhaps. Its deeply coloured
-        // pieces are read alone (lighting 25001, 25013: 13 -> 5 false detections from colour on
-        // 25000-25079; nothing else changed on the kept frames 16000-21039, 24000-24079 or
-        // 26000-26079, in either scene).
+        // Mostly pale and larger than bricks: the same, its deeply coloured pieces read alone
+        // (lighting 25001, 25013: 13 -> 5 false detections from colour on 25000-25079; nothing
+        // else changed on the kept frames 16000-21039, 24000-24079 or 26000-26079, in either
+        // scene).
         if (camera && area > kPaleBlobArea * scale.max_brick_area_px) {
           cv::compare(ws.fine_core, 255, ws.filled, cv::CMP_EQ);
           cv::bitwise_and(ws.filled, ws.blob, ws.filled);
           if (cv::countNonZero(ws.filled) < kPaleShare * area) {
-            const cv::Rect r = cv::boundingRect(ws.fine_contours[fi]);
-            result.rejected.push_back({config_.colours[k].name, box.x + r.x + 0.5 * r.width,
-                                       box.y + r.y + 0.5 * r.height, area,
-                                       "mostly pale: a tint of its colour (a shadow?)", true});
-            for (const cv::Mat& piece : SaturatedPieces(ws.filled, 0.5 * min_area))
-              AnalyseBlob(ctx, config_.colours[k].name, piece, box, ws.split, ws.part_contours);
+            read_tint("mostly pale: a tint of its colour (a shadow?)", ws.filled);
             continue;
           }
         }

@@ -806,10 +806,9 @@ TEST(SimFrames, BlueBricksInsideATintedShadowAreFound) {
 }
 
 // Lighting seed 25013: a warm light's balance turns the arm's shadow band blue, and a blue 2x3
-// and a blue 2x6 at its edge are one blob with it. That blob is mostly pale, larger than
-// bricks: from colour its deeply coloured pieces are read alone; in depth (where the band was
-// rejected whole as flat on the table) so are its pieces standing above the table. Both
-// bricks are found, graspable, of their sizes, in either mode.
+// and a blue 2x6 at its edge are one blob with it (in depth it was rejected whole as flat on
+// the table). That blob is mostly pale, larger than bricks: its deeply coloured pieces are read
+// alone. Both bricks are found, graspable, of their sizes, from colour and with depth.
 TEST(SimFrames, BricksInAShadowOfTheirColourAreReadApartFromIt) {
   const Rendered f = Render("scenes/lighting.yaml", 25013);
   Perception perception(StockedConfig("scenes/lighting.yaml"));
