@@ -12,11 +12,12 @@ namespace brickkit::perception {
 
 namespace {
 
-constexpr int kBeam = 8;             // states kept after each placement
-constexpr int kMaxBricks = 3;        // clusters of up to three bricks
-constexpr double kAccept = 0.12;     // largest unexplained share of the blob's area
-constexpr double kAmbiguous = 0.02;  // another fit this close (share of the area): ambiguous
-constexpr double kPerBrick = 0.03;   // cost of one more brick, share of the blob's area
+constexpr int kBeam = 8;                 // states kept after each placement
+constexpr int kMaxBricks = 3;            // clusters of up to three bricks
+constexpr double kAccept = 0.12;         // largest unexplained share of the blob's area
+constexpr double kAmbiguous = 0.02;      // another fit this close (share of the area): ambiguous
+constexpr double kPerBrick = 0.03;       // cost of one more brick, share of the blob's area
+constexpr double kBetterThanOne = 0.05;  // how much less a fit must cost than one brick's
 // A fit that would be accepted with another fit this much further off than kAmbiguous asks
 // is clear: the searches left (the pad of side faces, the other turns) are not made.
 constexpr double kClear = 0.02;
@@ -97,8 +98,40 @@ int BestPlacement(const cv::Mat& sum, int w, int h, int at_least, cv::Rect* best
 
 }  // namespace
 
+namespace {
+// Whether two placed rectangles make one: side by side along a shared side whose ends are
+// within a pixel of each other's, with at most a pixel's gap or overlap between them.
+bool MergeIntoOne(const cv::Rect& a, const cv::Rect& b) {
+  auto near = [](int p, int q) { return std::abs(p - q) <= 1; };
+  const bool rows_alike = near(a.y, b.y) && near(a.br().y, b.br().y);
+  const bool cols_alike = near(a.x, b.x) && near(a.br().x, b.br().x);
+  const bool side_by_side_x = near(a.br().x, b.x) || near(b.br().x, a.x);
+  const bool side_by_side_y = near(a.br().y, b.y) || near(b.br().y, a.y);
+  return (rows_alike && side_by_side_x) || (cols_alike && side_by_side_y);
+}
+}  // namespace
+
+bool MakeOneRectangle(const std::vector<FittedBrick>& fitted) {
+  std::vector<cv::Rect> rects;
+  for (const FittedBrick& f : fitted) rects.push_back(f.placed);
+  // Merge pairs that make one rectangle until none does.
+  for (bool merged = true; merged && rects.size() > 1;) {
+    merged = false;
+    for (size_t i = 0; i < rects.size() && !merged; ++i) {
+      for (size_t j = i + 1; j < rects.size() && !merged; ++j) {
+        if (!MergeIntoOne(rects[i], rects[j])) continue;
+        rects[i] |= rects[j];
+        rects.erase(rects.begin() + long(j));
+        merged = true;
+      }
+    }
+  }
+  return rects.size() == 1;
+}
+
 std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
-                                    const std::vector<FamilyMember>& family) {
+                                    const std::vector<FamilyMember>& family, bool pairs_only) {
+  const int max_bricks = pairs_only ? 2 : kMaxBricks;
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   if (contours.empty() || family.empty() || px_per_m <= 0) return {};
@@ -130,7 +163,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   // margin further off than kAmbiguous asks.
   auto good = [&] {
     return best.size() >= 2 && best_cost - kPerBrick * best.size() <= kAccept &&
-           best_cost <= best_single - 0.05;
+           best_cost <= best_single - kBetterThanOne;
   };
   auto accepted = [&](double margin) {
     return good() && other_cost >= best_cost + kAmbiguous + margin;
@@ -172,7 +205,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     // without it, recall, precision and pose errors were the same on dev seeds 100-139 and on
     // 16000-20039, and clutter 21000-21039 matched 3 bricks more: it is not searched.
     for (int pad = 0; pad <= 1; ++pad) {
-      if (pad == 1 && accepted(kClear)) continue;
+      if (pad == 1 && (pairs_only || accepted(kClear))) continue;
       for (int along = 0; along < 2; ++along) {
         // Brick sides in pixels: the top face plus the side faces seen (pad).
         std::vector<cv::Size> sizes;
@@ -185,7 +218,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         states[0].value = value;
         states[0].cost = canvas_area;
         states[0].uncovered = canvas_area;
-        for (int n = 1; n <= kMaxBricks; ++n) {
+        for (int n = 1; n <= max_bricks; ++n) {
           // Every state's best placement of every size; the kBeam cheapest become states.
           // Once kBeam candidates are in hand, a placement is looked for only if it can cost less
           // than the kBeamth cheapest: it would be cut otherwise (the sort is stable, so one of
@@ -202,8 +235,8 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             // kBeam cheapest, whatever takes that place costs more still; were none, the
             // beam keeps the same fits. (Callgrind, clutter seeds 16000-16009: the cluster
             // fit's instructions -9%; detections equal on every kept frame.)
-            if (n == kMaxBricks && best_cost < 1e17) {
-              const double floor = (st.cost - st.uncovered) / canvas_area + kPerBrick * kMaxBricks;
+            if (n == max_bricks && best_cost < 1e17) {
+              const double floor = (st.cost - st.uncovered) / canvas_area + kPerBrick * max_bricks;
               if (floor >= best_cost + kAmbiguous) continue;
             }
             if (n > 1) cv::integral(st.value, sum, CV_32S);
@@ -244,7 +277,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
             next[i].rects = parent.rects;
             next[i].rects.push_back(c.placed);
             next[i].cost = c.cost;
-            if (n == kMaxBricks) continue;  // the last placement's states are not searched from
+            if (n == max_bricks) continue;  // the last placement's states are not searched from
             next[i].uncovered = parent.uncovered - c.covered;
             next[i].value = parent.value.clone();
             // Row by row: Mat::setTo on a small rectangle cost ten times the writes.
@@ -269,6 +302,9 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
               other_cost = std::min(other_cost, c);
             }
           }
+          // No fit of two bricks or more costs less than their kPerBrick each: once one brick
+          // explains the blob within that (and kBetterThanOne) of it, none can be good().
+          if (n == 1 && best_single < 2 * kPerBrick + kBetterThanOne) return {};
           states = std::move(next);
           if (states.empty()) break;
         }
@@ -306,6 +342,7 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   std::vector<FittedBrick> out(best.size());
   for (size_t i = 0; i < best.size(); ++i) {
     out[i].mask = cv::Mat::zeros(part.size(), CV_8U);
+    out[i].placed = best[i].r;
   }
   const double* t = turn.ptr<double>(0);
   for (int y = 0; y < part.rows; ++y) {

@@ -329,10 +329,18 @@ void ShareTheClustersYaw(std::vector<Brick>& bricks, size_t first, const CameraM
 void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colour,
                     const cv::Mat& part, const cv::Rect& box, const perception::PixelScale& scale,
                     const std::vector<FamilyMember>& family, size_t n_bricks, size_t n_rejected,
-                    std::vector<std::vector<cv::Point>>& contours) {
+                    std::vector<std::vector<cv::Point>>& contours, bool over_one_brick = false) {
   const std::vector<perception::FittedBrick> fitted =
-      perception::FitCluster(part, scale.px_per_m, family);
+      perception::FitCluster(part, scale.px_per_m, family, over_one_brick);
   if (fitted.empty()) return;
+  // Over a reading as one brick, only a fit of two bricks that all fits agree on, and whose
+  // union is no rectangle: two squares end to end make a 2x4's outline, and the image does not
+  // tell them from it (the controller's probe push does).
+  if (over_one_brick) {
+    for (const perception::FittedBrick& f : fitted)
+      if (!f.certain) return;
+    if (perception::MakeOneRectangle(fitted)) return;
+  }
   DetectionResult& r = *ctx.result;
   FirstReading first(r, n_bricks, n_rejected);
   // Fitted bricks that make an L or T (a square of a bar's width beside its end: clutter seed
@@ -341,13 +349,16 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   std::vector<cv::Mat> masks;
   for (const perception::FittedBrick& f : fitted) masks.push_back(f.mask);
   if (IsConnectedShape(masks, contours, &ctx)) {
+    if (over_one_brick) return;
     perception::AnalysePart(ctx, colour, part, box, perception::PartKind::kConnected, contours);
     return;
   }
   // Bricks have studs: a blob fitted as bricks whose top shows none is a smooth thing (clutter
   // 16005: a blue tool's handle, fitted as three 2x4 in a row), as a row of bricks with none is.
   const cv::Rect own = cv::boundingRect(part);
-  if (perception::ShowsNoStuds(ctx, part, own, box)) {
+  if (over_one_brick) {
+    // The reading as one brick stands unless every fitted brick is one.
+  } else if (perception::ShowsNoStuds(ctx, part, own, box)) {
     const cv::Moments mo = cv::moments(part(own), true);
     r.rejected.push_back({colour, box.x + own.x + mo.m10 / mo.m00, box.y + own.y + mo.m01 / mo.m00,
                           mo.m00, perception::kNoteNoStuds, true});
@@ -497,6 +508,34 @@ cv::Mat WithSheen(const perception::BlobContext& ctx, const std::string& colour,
   return region;
 }
 
+// A part read as one graspable brick may be two touching, one beside the other and offset
+// along their seam (clutter 25059: two 2x2 3.7 mm apart along it, read as one 2x4 10 deg off
+// theirs): the union's outline is no rectangle, and fills its rectangle less than a brick's
+// does. It is fitted as a pair when its score (its fill, the size matched) is under
+// kPairScore and its size is one that two stocked bricks together fill within the size
+// tolerance.
+// The gate saves time only: with every reading of a stocked pair's size fitted (half the 1375
+// single readings on clutter 24000-26079), the detections there were the same as with the 11
+// under 0.83 fitted (6 of them pairs), and Detect took 11% longer.
+constexpr double kPairScore = 0.83;
+
+bool MayBeTwoBricks(const DetectionResult& r, size_t n_bricks, size_t n_rejected,
+                    const std::vector<FamilyMember>& family, double size_tolerance) {
+  if (r.bricks.size() != n_bricks + 1 || r.rejected.size() != n_rejected) return false;
+  const Brick& b = r.bricks.back();
+  if (!b.graspable || b.size.empty() || (!b.note.empty() && b.note != "split") ||
+      b.score >= kPairScore)
+    return false;
+  const double room = b.length * b.width * (1 + size_tolerance) * (1 + size_tolerance);
+  for (size_t i = 0; i < family.size(); ++i) {
+    for (size_t j = i; j < family.size(); ++j) {
+      if (family[i].length * family[i].width + family[j].length * family[j].width <= room)
+        return true;
+    }
+  }
+  return false;
+}
+
 // 5. Split a blob of one colour into touching bricks, then fit, measure and check each part;
 // a part that is not a rectangle is tried again with its sheen (recover_sheen; once).
 void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, const cv::Mat& blob,
@@ -566,6 +605,10 @@ void AnalyseBlob(const perception::BlobContext& ctx, const std::string& colour, 
     if (ctx.camera && NotABrick(r, n_bricks, n_rejected)) {
       RefitAsCluster(ctx, colour, part, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
                      contours);
+    } else if (ctx.camera && MayBeTwoBricks(r, n_bricks, n_rejected, ctx.config->family,
+                                            ctx.config->size_tolerance)) {
+      RefitAsCluster(ctx, colour, part, box, *ctx.scale, ctx.config->family, n_bricks, n_rejected,
+                     contours, true);
     }
     if (ctx.camera) CutAtFamilySeam(ctx, colour, part, box, n_bricks, n_rejected, contours);
     if (recover_sheen && NotRectangular(r, n_bricks, n_rejected)) {

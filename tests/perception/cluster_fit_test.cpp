@@ -188,5 +188,31 @@ TEST(ClusterFit, OfAnAmbiguousBlobTheBricksEveryFitAgreesOnAreFitted) {
   }
 }
 
+// Two bricks placed side by side make one rectangle when their shared side's ends are within a
+// pixel of each other's and they touch within a pixel; a step of two pixels along the seam, a
+// gap of two across it, or a third brick that sticks out make none.
+TEST(ClusterFit, BricksMakeOneRectangleOnlyWhenTheirSidesLineUp) {
+  auto fit = [](std::vector<cv::Rect> rects) {
+    std::vector<FittedBrick> f(rects.size());
+    for (size_t i = 0; i < rects.size(); ++i) f[i].placed = rects[i];
+    return f;
+  };
+  // Two 11 px squares end to end: flush, a pixel's step, a pixel's gap.
+  EXPECT_TRUE(MakeOneRectangle(fit({{0, 0, 11, 11}, {11, 0, 11, 11}})));
+  EXPECT_TRUE(MakeOneRectangle(fit({{0, 0, 11, 11}, {11, 1, 11, 11}})));
+  EXPECT_TRUE(MakeOneRectangle(fit({{0, 0, 11, 11}, {12, 0, 11, 11}})));
+  // Two bars side by side, one above the other.
+  EXPECT_TRUE(MakeOneRectangle(fit({{0, 0, 22, 5}, {0, 5, 22, 5}})));
+  EXPECT_FALSE(MakeOneRectangle(fit({{0, 0, 11, 11}, {11, 2, 11, 11}})));
+  EXPECT_FALSE(MakeOneRectangle(fit({{0, 0, 11, 11}, {13, 0, 11, 11}})));
+  EXPECT_FALSE(MakeOneRectangle(fit({{0, 0, 22, 5}, {3, 5, 22, 5}})));
+  // An L: a square end to end with a bar, and a short bar under the square alone.
+  EXPECT_FALSE(MakeOneRectangle(fit({{0, 0, 11, 11}, {11, 0, 16, 11}, {0, 11, 11, 5}})));
+  // Three in a row, and a square with a bar across its end and the other square's.
+  EXPECT_TRUE(MakeOneRectangle(fit({{0, 0, 11, 11}, {11, 0, 11, 11}, {22, 0, 11, 11}})));
+  EXPECT_TRUE(MakeOneRectangle(fit({{0, 0, 11, 11}, {11, 0, 11, 11}, {0, 11, 22, 5}})));
+  EXPECT_FALSE(MakeOneRectangle(fit({{0, 0, 11, 11}, {11, 0, 11, 11}, {0, 11, 16, 5}})));
+}
+
 }  // namespace
 }  // namespace brickkit::perception
