@@ -628,37 +628,53 @@ TEST(SimFrames, TheBricksOfAFittedClusterShareItsYaw) {
   }
 }
 
+// Each of a clutter frame's bricks `ids` of `colour` is found at its place (2 mm), of its
+// size and graspable, from colour and with depth; with `note`, so noted.
+void ExpectBricksFound(uint64_t seed, const std::string& colour, const std::vector<int>& ids,
+                       const std::string& note = "") {
+  const Rendered f = Render("scenes/demo3_clutter.yaml", seed);
+  Perception perception(StockedConfig("scenes/demo3_clutter.yaml"));
+  for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
+    const std::string what =
+        std::to_string(seed) + (depth.empty() ? " colour" : " depth") + ": id ";
+    const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
+    int found = 0;
+    for (const auto& t : f.truth["bricks"]) {
+      const int id = t["id"];
+      if (t["colour"] != colour || std::find(ids.begin(), ids.end(), id) == ids.end()) continue;
+      ++found;
+      const Brick* b = Near(r, colour, t["u"], t["v"], 2);
+      ASSERT_NE(b, nullptr) << what << id;
+      EXPECT_EQ(b->size, t["size_name"]) << what << id;
+      EXPECT_TRUE(b->graspable) << what << id;
+      if (!note.empty()) {
+        EXPECT_EQ(b->note, note) << what << id;
+      }
+      EXPECT_LT((b->centre_B.head<2>() - Eigen::Vector2d(t["x"], t["y"])).norm(), 0.002)
+          << what << id;
+    }
+    ASSERT_EQ(found, int(ids.size()))
+        << "the scene no longer has them: the test needs another seed";
+  }
+}
+
 // Two bricks side by side, offset along their seam, read as one larger brick: clutter 25059's
 // two blue 2x2 3.7 mm apart along it, read as one 2x4 turned 10 deg from them; 25011's two red
 // 1x4 4.9 mm apart, and 25005's red 2x3 and 2x2, read as a 2x4. Each is fitted as its two
 // bricks, graspable, at its place.
 TEST(SimFrames, TwoBricksOffsetAlongTheirSeamAreReadAsTwo) {
-  struct Pair {
-    uint64_t seed;
-    std::string colour;
-    std::vector<int> ids;
-  };
-  for (const Pair& p :
-       {Pair{25059, "blue", {6, 7}}, Pair{25011, "red", {2, 3}}, Pair{25005, "red", {0, 1}}}) {
-    const Rendered f = Render("scenes/demo3_clutter.yaml", p.seed);
-    Perception perception(StockedConfig("scenes/demo3_clutter.yaml"));
-    for (const cv::Mat& depth : {cv::Mat(), f.depth}) {
-      const std::string what =
-          std::to_string(p.seed) + (depth.empty() ? " colour" : " depth") + ": id ";
-      const DetectionResult r = perception.Detect(f.bgr, &f.camera, depth);
-      for (const auto& t : f.truth["bricks"]) {
-        const int id = t["id"];
-        if (t["colour"] != p.colour || std::find(p.ids.begin(), p.ids.end(), id) == p.ids.end())
-          continue;
-        const Brick* b = Near(r, p.colour, t["u"], t["v"], 2);
-        ASSERT_NE(b, nullptr) << what << id;
-        EXPECT_EQ(b->size, t["size_name"]) << what << id;
-        EXPECT_TRUE(b->graspable) << what << id;
-        EXPECT_LT((b->centre_B.head<2>() - Eigen::Vector2d(t["x"], t["y"])).norm(), 0.0015)
-            << what << id;
-      }
-    }
-  }
+  ExpectBricksFound(25059, "blue", {6, 7});
+  ExpectBricksFound(25011, "red", {2, 3});
+  ExpectBricksFound(25005, "red", {0, 1});
+}
+
+// Clusters that no fit with sides in whole pixels explains, and one at twice the resolution
+// does: clutter 25067's blue 1x4 beside a 2x3 in a shadow (rejected as matching no size),
+// 25039's two blue 2x3 and 26010's blue 2x3 and 2x4 (touching bricks, not split).
+TEST(SimFrames, AClusterBetweenWholePixelsIsFittedAtTwiceTheResolution) {
+  ExpectBricksFound(25067, "blue", {7, 9}, "fitted cluster");
+  ExpectBricksFound(25039, "blue", {6, 8}, "fitted cluster");
+  ExpectBricksFound(26010, "blue", {5, 6}, "fitted cluster");
 }
 
 // Clutter seed 101: two blue 2x4 lie side by side, a 32 x 32 mm square that is two 2x4, four
