@@ -1203,6 +1203,11 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
                           " mm: longer and wider than a row of bricks (a tool?)",
                       true);
       }
+      // Larger than any brick and no row of them, and its top shows no stud: a smooth thing
+      // (fresh clutter 28002, 28032, 28063: red and blue tools 16-20 mm wide, too narrow for
+      // the bar test above), not touching bricks.
+      if (flat && kind != PartKind::kConnected && ShowsNoStuds(ctx, part, own, box))
+        return reject(kNoteNoStuds, true);
       brick.graspable = false;
       brick.note = "larger than any brick: touching bricks not split";
       size_factor = 0.5;

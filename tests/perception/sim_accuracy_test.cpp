@@ -488,7 +488,9 @@ TEST(SimFrames, ATallRedToolIsNoRowOfBricksInDepth) {
 // It was read as a 2x4, a 2x6 and a 2x3 in a row, graspable. Its top shows no stud: no bricks,
 // from colour alone and with depth. So with the scene's stock (a bar too long for a row of
 // three stocked bricks, or in depth too tall), and for seed 16005's blue tool, which from colour
-// the cluster fit explained as three 2x4 in a row (the stud test was made on rows only).
+// the cluster fit explained as three 2x4 in a row (the stud test was made on rows only), and for
+// fresh seeds 28002, 28032 and 28063's tools, 16-20 mm wide and no row of stocked bricks long,
+// which were touching bricks not split, not graspable (the test was made on rows and fits only).
 TEST(SimFrames, ASmoothToolIsNoRowOfBricks) {
   struct Case {
     uint64_t seed;
@@ -496,7 +498,8 @@ TEST(SimFrames, ASmoothToolIsNoRowOfBricks) {
     bool stocked;
   };
   for (const Case& c :
-       {Case{16006, "red", false}, Case{16006, "red", true}, Case{16005, "blue", true}}) {
+       {Case{16006, "red", false}, Case{16006, "red", true}, Case{16005, "blue", true},
+        Case{28002, "red", true}, Case{28032, "red", true}, Case{28063, "blue", true}}) {
     const std::string what =
         "seed " + std::to_string(c.seed) + (c.stocked ? ", stocked" : ", whole family");
     const Rendered f = Render("scenes/demo3_clutter.yaml", c.seed);
