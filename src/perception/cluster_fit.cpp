@@ -12,9 +12,15 @@ namespace brickkit::perception {
 
 namespace {
 
-constexpr int kBeam = 8;                 // states kept after each placement
-constexpr int kMaxBricks = 3;            // clusters of up to three bricks
-constexpr double kAccept = 0.12;         // largest unexplained share of the blob's area
+constexpr int kBeam = 8;          // states kept after each placement
+constexpr int kMaxBricks = 3;     // clusters of up to three bricks
+constexpr double kAccept = 0.12;  // largest unexplained share of the blob's area
+// The same for a pair told from the one brick a part was read as (pairs_only): two bricks make
+// a small blob, whose pixel edges are a larger share of it (clutter 17002, 19016: two 2x2 side
+// by side, 5.1 and 3.7 mm apart along the seam, fitted leaving 12.7% and 13.9%, the one brick
+// 26-27%). Kept clutter frames 16000-21039: 2332/2, 2330/1 -> 2335/2, 2333/1 (at 0.16 the same);
+// 24000-26079 and 28000-28079 the same.
+constexpr double kAcceptPair = 0.14;
 constexpr double kAmbiguous = 0.02;      // another fit this close (share of the area): ambiguous
 constexpr double kPerBrick = 0.03;       // cost of one more brick, share of the blob's area
 constexpr double kBetterThanOne = 0.05;  // how much less a fit must cost than one brick's
@@ -198,7 +204,8 @@ std::vector<FittedBrick> FitAtScale(const cv::Mat& part, double px_per_m,
   // better than one brick), and whether it is accepted as well: with another fit at least
   // margin further off than kAmbiguous asks.
   auto good = [&] {
-    return best.size() >= 2 && best_cost - kPerBrick * best.size() <= kAccept &&
+    return best.size() >= 2 &&
+           best_cost - kPerBrick * best.size() <= (pairs_only ? kAcceptPair : kAccept) &&
            best_cost <= best_single - kBetterThanOne;
   };
   auto accepted = [&](double margin) {

@@ -663,12 +663,15 @@ void ExpectBricksFound(uint64_t seed, const std::string& colour, const std::vect
 
 // Two bricks side by side, offset along their seam, read as one larger brick: clutter 25059's
 // two blue 2x2 3.7 mm apart along it, read as one 2x4 turned 10 deg from them; 25011's two red
-// 1x4 4.9 mm apart, and 25005's red 2x3 and 2x2, read as a 2x4. Each is fitted as its two
-// bricks, graspable, at its place.
+// 1x4 4.9 mm apart, and 25005's red 2x3 and 2x2, read as a 2x4; 17002's red and 19016's blue
+// 2x2 pairs, 5.1 and 3.7 mm apart, whose fits leave 12.7% and 13.9% of them unexplained. Each
+// is fitted as its two bricks, graspable, at its place.
 TEST(SimFrames, TwoBricksOffsetAlongTheirSeamAreReadAsTwo) {
   ExpectBricksFound(25059, "blue", {6, 7});
   ExpectBricksFound(25011, "red", {2, 3});
   ExpectBricksFound(25005, "red", {0, 1});
+  ExpectBricksFound(17002, "red", {3, 4});
+  ExpectBricksFound(19016, "blue", {6, 7});
 }
 
 // Clusters that no fit with sides in whole pixels explains, and one at twice the resolution
