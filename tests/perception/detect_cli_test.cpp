@@ -120,8 +120,14 @@ TEST_F(DetectCliTest, CameraFileProblems) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad_camera.yaml"), std::string::npos) << r.err;
 
+  // With the camera, the image's 91 x 46 mm block is larger than any brick, and its top shows
+  // no stud: no bricks. A 2x4's top there (32 x 16 mm, 21 x 10 px) is one.
   const std::string good = WriteCamera("camera.yaml", 640, 480);
-  r = Detect(image_ + " --camera " + good);
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(225, 225, 225));
+  cv::rectangle(img, {300, 200, 21, 10}, cv::Scalar(0, 0, 180), cv::FILLED);
+  const std::string brick = (dir_ / "brick.png").string();
+  cv::imwrite(brick, img);
+  r = Detect(brick + " --camera " + good);
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["detections"].size(), 1u);
