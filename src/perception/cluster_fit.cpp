@@ -18,8 +18,8 @@ constexpr double kAccept = 0.12;  // largest unexplained share of the blob's are
 // The same for a pair told from the one brick a part was read as (pairs_only): two bricks make
 // a small blob, whose pixel edges are a larger share of it (clutter 17002, 19016: two 2x2 side
 // by side, 5.1 and 3.7 mm apart along the seam, fitted leaving 12.7% and 13.9%, the one brick
-// 26-27%). Kept clutter frames 16000-21039: 2332/2, 2330/1 -> 2335/2, 2333/1 (at 0.16 the same);
-// 24000-26079 and 28000-28079 the same.
+// 26-27%). Kept clutter frames 16000-21039: 2324/3, 2322/2 -> 2327/3, 2325/2; fresh 29000-29079
+// 780/1, 781/0 -> 781/1, 782/0; 24000-26079 and 28000-28079 the same.
 constexpr double kAcceptPair = 0.14;
 constexpr double kAmbiguous = 0.02;      // another fit this close (share of the area): ambiguous
 constexpr double kPerBrick = 0.03;       // cost of one more brick, share of the blob's area
@@ -135,44 +135,8 @@ bool MakeOneRectangle(const std::vector<FittedBrick>& fitted) {
   return rects.size() == 1;
 }
 
-namespace {
-std::vector<FittedBrick> FitAtScale(const cv::Mat& part, double px_per_m,
-                                    const std::vector<FamilyMember>& family, bool pairs_only,
-                                    bool doubled);
-}  // namespace
-
-// Brick sides are whole pixels in the search, and a side can fall between two: a 2x2's width,
-// 15.8 mm, is 10.50 px at 664.85 px/m (clutter 25046). A blob no fit explains is searched once
-// more with its pixels doubled, the sides then to half a pixel: clutter 25039's two blue 2x3
-// and 26010's blue 2x3 and 2x4, reported as touching bricks not split, are fitted so, and
-// 25067's blue 1x4 and 2x3 in a shadow, rejected as matching no size.
-// Kept clutter frames 16000-21039, matched / false from colour, then with depth: 2325/3,
-// 2323/1 -> 2332/3, 2330/1, centre p95 (mean of the sets) 2.68 -> 2.40 mm; 25000-25079
-// 773/2, 770/3 -> 776/2, 773/3, its centre p95 with depth 3.80 -> 1.55 mm; 26000-26079 783/6,
-// 778/3 -> 786/6, 781/3; 24000-24079 and the lighting frames the same. Detect's median on
-// 24000-24079 with depth +1.5%, its mean +8% (the blobs searched again).
 std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
                                     const std::vector<FamilyMember>& family, bool pairs_only) {
-  std::vector<FittedBrick> out = FitAtScale(part, px_per_m, family, pairs_only, false);
-  if (!out.empty() || pairs_only) return out;
-  cv::Mat doubled;
-  cv::resize(part, doubled, cv::Size(), 2.0, 2.0, cv::INTER_NEAREST);
-  out = FitAtScale(doubled, 2 * px_per_m, family, false, true);
-  // Each pixel takes the brick of its top-left quarter: the bricks still share the part.
-  for (FittedBrick& f : out) {
-    cv::Mat halved;
-    cv::resize(f.mask, halved, part.size(), 0, 0, cv::INTER_NEAREST);
-    f.mask = halved;
-    f.placed = cv::Rect(f.placed.x / 2, f.placed.y / 2, f.placed.width / 2, f.placed.height / 2);
-  }
-  return out;
-}
-
-namespace {
-// The search at the part's own pixels (doubled: at twice the image's resolution).
-std::vector<FittedBrick> FitAtScale(const cv::Mat& part, double px_per_m,
-                                    const std::vector<FamilyMember>& family, bool pairs_only,
-                                    bool doubled) {
   const int max_bricks = pairs_only ? 2 : kMaxBricks;
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(part, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
@@ -247,13 +211,8 @@ std::vector<FittedBrick> FitAtScale(const cv::Mat& part, double px_per_m,
     // (clutter seeds 16000-18039) and its searches were a third of the fit's instructions;
     // without it, recall, precision and pose errors were the same on dev seeds 100-139 and on
     // 16000-20039, and clutter 21000-21039 matched 3 bricks more: it is not searched.
-    // A pad of -1 too, last and only while no fit is clear: a side of 10.5 px rounds to 11, and
-    // the blob can be narrower (kept clutter frames 16000-21039: 2324/4, 2322/2 -> 2325/3,
-    // 2323/1; 24000-24079 770/5 -> 771/5). Doubled, the pads are half a pixel: 0 and 1 only.
-    const int n_pads = doubled ? 2 : 3;
-    for (int k = 0; k < n_pads; ++k) {
-      const int pad = k < 2 ? k : -1;
-      if (pad != 0 && (pairs_only || accepted(kClear))) continue;
+    for (int pad = 0; pad <= 1; ++pad) {
+      if (pad == 1 && (pairs_only || accepted(kClear))) continue;
       for (int along = 0; along < 2; ++along) {
         // Brick sides in pixels: the top face plus the side faces seen (pad).
         std::vector<cv::Size> sizes;
@@ -429,7 +388,5 @@ std::vector<FittedBrick> FitAtScale(const cv::Mat& part, double px_per_m,
   agreed.push_back(rest);
   return agreed;
 }
-
-}  // namespace
 
 }  // namespace brickkit::perception

@@ -30,8 +30,7 @@ bool MakeOneRectangle(const std::vector<FittedBrick>& fitted);
 // or three bricks explains the blob (pixels missed + pixels wrongly covered + overlaps) to
 // within 12% of its area and clearly better than one brick does. When other fits explain it
 // about as well, only the bricks they all place alike are returned, and the rest of the blob
-// as one part that is not `certain`; nothing if they agree on none. A blob no fit explains is
-// searched again at twice its resolution (sides to half a pixel). pairs_only: unions of
+// as one part that is not `certain`; nothing if they agree on none. pairs_only: unions of
 // two bricks only, placed without the side faces' pad (a part already read as one brick, to
 // be told from two; see MayBeTwoBricks in perception.cpp).
 std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,

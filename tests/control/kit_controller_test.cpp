@@ -400,12 +400,10 @@ TEST(Kitting, ABrickOnItsSideIsReadOnItsSideAndKitted) {
 // Fault campaign seed 22068 (every fault kind; this seed draws a lost link): a blue 2x2 fell
 // from the fingers into the bin at its slot, and the red 2x6 was then let go on top of it. The
 // 2x2 showed as two pieces either side of the 2x6 and was counted twice: a right kit reported
-// as "the bin holds 2 blue". A dropped brick takes its slot. (Since the cluster fit's search at
-// twice the resolution, 22068's brick no longer falls into the bin; seed 22045, which draws a
-// lost link too, drops one there.)
+// as "the bin holds 2 blue". A dropped brick takes its slot.
 TEST(Kitting, ABrickDroppedOnItsWayToTheBinTakesItsSlot) {
   const Order order = {{"red", 1}, {"blue", 1}};
-  const KitRun r = Trial("regression", 22045, order,
+  const KitRun r = Trial("regression", 22068, order,
                          "slip,drop,blackout,freeze,noise,add,remove,disconnect,timeout,latency");
   ExpectRightKit(r, order);
   EXPECT_TRUE(Warned(r.report, "fell from the fingers is in the bin"));

@@ -674,15 +674,6 @@ TEST(SimFrames, TwoBricksOffsetAlongTheirSeamAreReadAsTwo) {
   ExpectBricksFound(19016, "blue", {6, 7});
 }
 
-// Clusters that no fit with sides in whole pixels explains, and one at twice the resolution
-// does: clutter 25067's blue 1x4 beside a 2x3 in a shadow (rejected as matching no size),
-// 25039's two blue 2x3 and 26010's blue 2x3 and 2x4 (touching bricks, not split).
-TEST(SimFrames, AClusterBetweenWholePixelsIsFittedAtTwiceTheResolution) {
-  ExpectBricksFound(25067, "blue", {7, 9}, "fitted cluster");
-  ExpectBricksFound(25039, "blue", {6, 8}, "fitted cluster");
-  ExpectBricksFound(26010, "blue", {5, 6}, "fitted cluster");
-}
-
 // Clutter seed 101: two blue 2x4 lie side by side, a 32 x 32 mm square that is two 2x4, four
 // 2x2 or a 2x4 and two 2x2. Too ragged to be split by size and matching no brick, it was
 // rejected as no brick, so the controller could not push it apart. It is reported as touching
