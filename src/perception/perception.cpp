@@ -355,10 +355,9 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
   }
   // Bricks have studs: a blob fitted as bricks whose top shows none is a smooth thing (clutter
   // 16005: a blue tool's handle, fitted as three 2x4 in a row), as a row of bricks with none is.
+  // (Over a reading as one brick, that reading stands unless every fitted brick is one.)
   const cv::Rect own = cv::boundingRect(part);
-  if (over_one_brick) {
-    // The reading as one brick stands unless every fitted brick is one.
-  } else if (perception::ShowsNoStuds(ctx, part, own, box)) {
+  if (!over_one_brick && perception::ShowsNoStuds(ctx, part, own, box)) {
     const cv::Moments mo = cv::moments(part(own), true);
     r.rejected.push_back({colour, box.x + own.x + mo.m10 / mo.m00, box.y + own.y + mo.m01 / mo.m00,
                           mo.m00, perception::kNoteNoStuds, true});
@@ -526,14 +525,10 @@ bool MayBeTwoBricks(const DetectionResult& r, size_t n_bricks, size_t n_rejected
   if (!b.graspable || b.size.empty() || (!b.note.empty() && b.note != "split") ||
       b.score >= kPairScore)
     return false;
-  const double room = b.length * b.width * (1 + size_tolerance) * (1 + size_tolerance);
-  for (size_t i = 0; i < family.size(); ++i) {
-    for (size_t j = i; j < family.size(); ++j) {
-      if (family[i].length * family[i].width + family[j].length * family[j].width <= room)
-        return true;
-    }
-  }
-  return false;
+  // The smallest two stocked bricks together are two of the smallest.
+  double smallest = 1e9;
+  for (const FamilyMember& m : family) smallest = std::min(smallest, m.length * m.width);
+  return 2 * smallest <= b.length * b.width * (1 + size_tolerance) * (1 + size_tolerance);
 }
 
 // 5. Split a blob of one colour into touching bricks, then fit, measure and check each part;
