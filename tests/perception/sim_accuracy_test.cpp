@@ -36,6 +36,9 @@ struct Tally {
   int truth_clear = 0, matched_clear = 0;
   int false_on_touching = 0;  // false detections on bricks touching another of their colour
   std::vector<double> centre_err_clear_m, yaw_err_clear_rad;
+  // Bricks of outline pairs (OutlinePairs): from one frame at most one of each pair can be
+  // matched; how many of them were.
+  int in_outline_pairs = 0, matched_in_outline_pairs = 0;
   int connected_flagged = 0;  // L/T shapes reported whole and flagged not graspable
   int hidden_flagged = 0;     // pieces of partly hidden bricks flagged (kNoteMayContinueHidden)
   std::vector<double> centre_err_m, yaw_err_rad;
@@ -122,10 +125,65 @@ bool ClearOfItsColour(const nlohmann::json& bricks, const nlohmann::json& b) {
   return true;
 }
 
+// Two touching bricks of one colour whose union has, within kOutlineTolerance, the outline of
+// one stocked brick: two 2x2 end to end, or two 1x4 side by side, squarely in line, have a
+// 2x4's outline (15.8 + 0.4 + 15.8 mm long against 31.8). The scene generator lays touching
+// bricks of one width in line (ClusterLayout in world.cpp). The 0.4 mm between them is a
+// quarter of a pixel of the clutter camera, the studs are a 2x4's, and so is the height: the
+// image barely tells the pair from the brick, and a reading of one as the other loses a brick.
+// Each brick is in one pair at most (the first found, in the truth's order). Returns, per
+// brick, whether it is in one.
+constexpr double kOutlineTolerance = 0.0005;  // m: a third of a pixel at 1.5 mm a pixel
+std::vector<bool> InOutlinePairs(const nlohmann::json& bricks,
+                                 const std::vector<FamilyMember>& stocked) {
+  std::vector<bool> paired(bricks.size(), false);
+  auto counted = [](const nlohmann::json& b) {
+    return (b["colour"] == "red" || b["colour"] == "blue") && b["visible"].get<bool>() &&
+           !b.value("in_bin", false);
+  };
+  for (size_t i = 0; i < bricks.size(); ++i) {
+    const auto& a = bricks[i];
+    if (paired[i] || !counted(a)) continue;
+    const double yaw = a["yaw"];
+    const Eigen::Vector2d ca(a["x"].get<double>(), a["y"].get<double>());
+    const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), v(-std::sin(yaw), std::cos(yaw));
+    for (size_t j = i + 1; j < bricks.size() && !paired[i]; ++j) {
+      const auto& b = bricks[j];
+      if (paired[j] || !counted(b) || b["colour"] != a["colour"]) continue;
+      // Square to each other: yaws equal modulo a quarter turn, within 0.3 deg.
+      if (std::abs(std::remainder(b["yaw"].get<double>() - yaw, M_PI / 2)) > 0.005) continue;
+      // Both footprints' extents along a's length (u) and across it (v).
+      double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+      for (const auto* brick : {&a, &b}) {
+        for (const Eigen::Vector2d& c : Footprint(*brick)) {
+          const double along = (c - ca).dot(u), across = (c - ca).dot(v);
+          lo[0] = std::min(lo[0], along), hi[0] = std::max(hi[0], along);
+          lo[1] = std::min(lo[1], across), hi[1] = std::max(hi[1], across);
+        }
+      }
+      const double l = hi[0] - lo[0], w = hi[1] - lo[1];
+      // The union fills its rectangle but for a gap under kOutlineTolerance wide.
+      const double area_a = a["size"][0].get<double>() * a["size"][1].get<double>();
+      const double area_b = b["size"][0].get<double>() * b["size"][1].get<double>();
+      if (l * w - area_a - area_b > kOutlineTolerance * std::max(l, w)) continue;
+      for (const FamilyMember& m : stocked) {
+        const double dl = std::min(std::abs(l - m.length) + std::abs(w - m.width),
+                                   std::abs(w - m.length) + std::abs(l - m.width));
+        if (dl <= kOutlineTolerance) {
+          paired[i] = paired[j] = true;
+          break;
+        }
+      }
+    }
+  }
+  return paired;
+}
+
 // Greedy nearest matching of same-colour detections to truth bricks within 12 mm.
 void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
-           const std::string& tag) {
+           const std::string& tag, const std::vector<FamilyMember>& stocked) {
   const auto& bricks = truth["bricks"];
+  const std::vector<bool> outline_pair = InOutlinePairs(bricks, stocked);
   std::vector<bool> used(result.bricks.size(), false);
   std::vector<bool> det_explained(result.bricks.size(), false);
   std::vector<bool> clear_of_colour;
@@ -149,17 +207,20 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     ++t.truth;
     const bool clear = clear_of_colour[k];
     t.truth_clear += clear;
+    t.in_outline_pairs += outline_pair[k];
     if (best < 0) {
-      char where[96];
-      std::snprintf(where, sizeof where, " %s at %.0f,%.0f (visible %.2f)",
+      char where[128];
+      std::snprintf(where, sizeof where, " %s at %.0f,%.0f (visible %.2f)%s",
                     b.value("size_name", std::string("?")).c_str(), b["u"].get<double>(),
-                    b["v"].get<double>(), b.value("visible_fraction", 1.0));
+                    b["v"].get<double>(), b.value("visible_fraction", 1.0),
+                    outline_pair[k] ? ", of an outline pair" : "");
       t.misses.push_back(tag + " " + colour + " id " + std::to_string(b["id"].get<int>()) + where);
       continue;
     }
     used[best] = true;
     ++t.matched;
     t.matched_clear += clear;
+    t.matched_in_outline_pairs += outline_pair[k];
     t.centre_err_m.push_back(best_d);
     if (clear) t.centre_err_clear_m.push_back(best_d);
     const auto& size = b["size"];
@@ -283,7 +344,8 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
   fs::create_directories(dir);
   for (const std::string& scene : scenes) {
     // As a run configures it (RunSimTrial): the family is the sizes the scene stocks.
-    Perception perception(StockedConfig(scene));
+    const PerceptionConfig stocked = StockedConfig(scene);
+    Perception perception(stocked);
     // Each frame is measured from its colour image alone and with its depth image too (as the
     // controller sees it).
     Tally rgb, rgbd;
@@ -311,7 +373,7 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
         t->detect_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                 .count());
-        Score(truth, r, *t, scene + ":" + std::to_string(seed));
+        Score(truth, r, *t, scene + ":" + std::to_string(seed), stocked.family);
       }
     }
     for (const Tally* t : {&rgb, &rgbd}) {
@@ -343,6 +405,17 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
           touching, t->matched - t->matched_clear,
           touching ? double(t->matched - t->matched_clear) / touching : 1.0, t->false_on_touching,
           t->false_positives - t->false_on_touching);
+      // The recall were one brick of each outline pair lost, and the others' recall.
+      const int pairs = t->in_outline_pairs / 2;
+      std::printf(
+          "  outline pairs (two in line with one stocked brick's outline, within %.1f mm): %d, "
+          "%d of their %d bricks matched | recall with one of each pair lost %.4f; the other "
+          "bricks' recall %.4f\n",
+          1000 * kOutlineTolerance, pairs, t->matched_in_outline_pairs, t->in_outline_pairs,
+          t->truth ? double(t->truth - pairs) / t->truth : 1.0,
+          t->truth > t->in_outline_pairs
+              ? double(t->matched - t->matched_in_outline_pairs) / (t->truth - t->in_outline_pairs)
+              : 1.0);
       // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
       const size_t listed = std::getenv("BRICKKIT_EVAL_VERBOSE") ? t->misses.size() : 12;
       std::printf("  detect median %.2f ms, p95 %.2f ms per frame\n", Percentile(t->detect_ms, 0.5),
@@ -370,6 +443,40 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
     }
   }
   if (!keep_env) fs::remove_all(dir);
+}
+
+// The outline pairs of a truth list: two 2x2 end to end in line, and two 1x4 side by side, are
+// a 2x4's outline; offset by 1.5 mm (a pixel) they are not, nor is a 2x2 and a 2x3 end to end
+// (a 2x5, not stocked), nor two of different colours.
+TEST(SimAccuracy, OutlinePairsAreBricksInLineWithAStockedBricksOutline) {
+  const std::vector<FamilyMember> stocked = StockedConfig("scenes/demo3_clutter.yaml").family;
+  auto brick = [](int id, const char* colour, double l, double w, double x, double y) {
+    return nlohmann::json{
+        {"id", id}, {"colour", colour}, {"visible", true}, {"size", {l, w, 0.0096}},
+        {"x", x},   {"y", y},           {"yaw", 0.3}};
+  };
+  // Along and across the yaw of 0.3 rad.
+  const Eigen::Vector2d u(std::cos(0.3), std::sin(0.3)), v(-std::sin(0.3), std::cos(0.3));
+  auto at = [&](double along, double across) { return Eigen::Vector2d(along * u + across * v); };
+  const double sq = 0.0158, bar_l = 0.0318, bar_w = 0.0078, three = 0.0238, gap = 0.0004;
+  nlohmann::json bricks = nlohmann::json::array();
+  auto add = [&](const char* colour, double l, double w, const Eigen::Vector2d& p) {
+    bricks.push_back(brick(int(bricks.size()), colour, l, w, 0.4 + p.x(), p.y()));
+  };
+  add("red", sq, sq, at(0, 0));  // 0, 1: two 2x2 end to end
+  add("red", sq, sq, at(sq + gap, 0));
+  add("blue", bar_l, bar_w, at(0, 0.1));  // 2, 3: two 1x4 side by side
+  add("blue", bar_l, bar_w, at(0, 0.1 + bar_w + gap));
+  add("red", sq, sq, at(0, 0.2));  // 4, 5: two 2x2 a pixel out of line
+  add("red", sq, sq, at(sq + gap, 0.2 + 0.0015));
+  add("blue", sq, sq, at(0, -0.1));  // 6, 7: a 2x2 and a 2x3 end to end
+  add("blue", three, sq, at(0.5 * (sq + three) + gap, -0.1));
+  add("red", sq, sq, at(0, -0.2));  // 8, 9: two 2x2 of two colours
+  add("blue", sq, sq, at(sq + gap, -0.2));
+  const std::vector<bool> paired = InOutlinePairs(bricks, stocked);
+  const std::vector<bool> expected = {true,  true,  true,  true,  false,
+                                      false, false, false, false, false};
+  EXPECT_EQ(paired, expected);
 }
 
 // One rendered frame with its depth (a fresh render in a temporary folder).
