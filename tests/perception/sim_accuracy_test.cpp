@@ -39,6 +39,9 @@ struct Tally {
   // Bricks of outline pairs (OutlinePairs): from one frame at most one of each pair can be
   // matched; how many of them were.
   int in_outline_pairs = 0, matched_in_outline_pairs = 0;
+  // Bricks in line with another of their colour (InLine), and the centre errors of the others.
+  int truth_in_line = 0, matched_in_line = 0;
+  std::vector<double> centre_err_not_in_line_m;
   int connected_flagged = 0;  // L/T shapes reported whole and flagged not graspable
   int hidden_flagged = 0;     // pieces of partly hidden bricks flagged (kNoteMayContinueHidden)
   std::vector<double> centre_err_m, yaw_err_rad;
@@ -125,65 +128,76 @@ bool ClearOfItsColour(const nlohmann::json& bricks, const nlohmann::json& b) {
   return true;
 }
 
-// Two touching bricks of one colour whose union has, within kOutlineTolerance, the outline of
-// one stocked brick: two 2x2 end to end, or two 1x4 side by side, squarely in line, have a
-// 2x4's outline (15.8 + 0.4 + 15.8 mm long against 31.8). The scene generator lays touching
-// bricks of one width in line (ClusterLayout in world.cpp). The 0.4 mm between them is a
-// quarter of a pixel of the clutter camera, the studs are a 2x4's, and so is the height: the
-// image barely tells the pair from the brick, and a reading of one as the other loses a brick.
-// Each brick is in one pair at most (the first found, in the truth's order). Returns, per
-// brick, whether it is in one.
-constexpr double kOutlineTolerance = 0.0005;  // m: a third of a pixel at 1.5 mm a pixel
-std::vector<bool> InOutlinePairs(const nlohmann::json& bricks,
-                                 const std::vector<FamilyMember>& stocked) {
-  std::vector<bool> paired(bricks.size(), false);
+// Two touching bricks of one colour in line: square to each other and sharing a whole side,
+// so that their union is a rectangle but for the gap between them (under kInLine wide). The
+// scene generator lays touching bricks of one width end to end in line (ClusterLayout in
+// world.cpp), and side by side at random offsets. The 0.4 mm between them is a quarter of a
+// pixel of the clutter camera: their seam is all the image has to tell how the union divides
+// (a 2x3 and a 2x2 end to end make the same outline in either order). *l, *w: the union's
+// sides.
+constexpr double kInLine = 0.0005;  // m: a third of a pixel at 1.5 mm a pixel
+bool InLine(const nlohmann::json& a, const nlohmann::json& b, double* l, double* w) {
+  if (a["colour"] != b["colour"]) return false;
+  // Square to each other: yaws equal modulo a quarter turn, within 0.3 deg.
+  const double yaw = a["yaw"];
+  if (std::abs(std::remainder(b["yaw"].get<double>() - yaw, M_PI / 2)) > 0.005) return false;
+  // Both footprints' extents along a's length (u) and across it (v).
+  const Eigen::Vector2d ca(a["x"].get<double>(), a["y"].get<double>());
+  const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), v(-std::sin(yaw), std::cos(yaw));
+  double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
+  for (const auto* brick : {&a, &b}) {
+    for (const Eigen::Vector2d& c : Footprint(*brick)) {
+      const double along = (c - ca).dot(u), across = (c - ca).dot(v);
+      lo[0] = std::min(lo[0], along), hi[0] = std::max(hi[0], along);
+      lo[1] = std::min(lo[1], across), hi[1] = std::max(hi[1], across);
+    }
+  }
+  *l = hi[0] - lo[0], *w = hi[1] - lo[1];
+  const double area_a = a["size"][0].get<double>() * a["size"][1].get<double>();
+  const double area_b = b["size"][0].get<double>() * b["size"][1].get<double>();
+  const double gap = *l * *w - area_a - area_b;
+  return gap > -kInLine * std::max(*l, *w) && gap <= kInLine * std::max(*l, *w);
+}
+
+// Per visible red or blue brick: whether it is in line with another (InLine), and whether it is
+// of an outline pair: in line with another, their union within kInLine of one stocked brick's
+// outline. Two 2x2 end to end, or two 1x4 side by side, have a 2x4's outline (15.8 + 0.4 +
+// 15.8 mm long against 31.8), its studs and its height: the image barely tells the pair from
+// the brick, and a reading of one as the other loses a brick. Each brick is of one outline
+// pair at most (the first found, in the truth's order).
+struct InLineBricks {
+  std::vector<bool> in_line, outline_pair;
+};
+InLineBricks FindInLine(const nlohmann::json& bricks, const std::vector<FamilyMember>& stocked) {
+  InLineBricks out{std::vector<bool>(bricks.size(), false),
+                   std::vector<bool>(bricks.size(), false)};
   auto counted = [](const nlohmann::json& b) {
     return (b["colour"] == "red" || b["colour"] == "blue") && b["visible"].get<bool>() &&
            !b.value("in_bin", false);
   };
   for (size_t i = 0; i < bricks.size(); ++i) {
-    const auto& a = bricks[i];
-    if (paired[i] || !counted(a)) continue;
-    const double yaw = a["yaw"];
-    const Eigen::Vector2d ca(a["x"].get<double>(), a["y"].get<double>());
-    const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw)), v(-std::sin(yaw), std::cos(yaw));
-    for (size_t j = i + 1; j < bricks.size() && !paired[i]; ++j) {
-      const auto& b = bricks[j];
-      if (paired[j] || !counted(b) || b["colour"] != a["colour"]) continue;
-      // Square to each other: yaws equal modulo a quarter turn, within 0.3 deg.
-      if (std::abs(std::remainder(b["yaw"].get<double>() - yaw, M_PI / 2)) > 0.005) continue;
-      // Both footprints' extents along a's length (u) and across it (v).
-      double lo[2] = {1e9, 1e9}, hi[2] = {-1e9, -1e9};
-      for (const auto* brick : {&a, &b}) {
-        for (const Eigen::Vector2d& c : Footprint(*brick)) {
-          const double along = (c - ca).dot(u), across = (c - ca).dot(v);
-          lo[0] = std::min(lo[0], along), hi[0] = std::max(hi[0], along);
-          lo[1] = std::min(lo[1], across), hi[1] = std::max(hi[1], across);
-        }
-      }
-      const double l = hi[0] - lo[0], w = hi[1] - lo[1];
-      // The union fills its rectangle but for a gap under kOutlineTolerance wide.
-      const double area_a = a["size"][0].get<double>() * a["size"][1].get<double>();
-      const double area_b = b["size"][0].get<double>() * b["size"][1].get<double>();
-      if (l * w - area_a - area_b > kOutlineTolerance * std::max(l, w)) continue;
+    if (!counted(bricks[i])) continue;
+    for (size_t j = i + 1; j < bricks.size(); ++j) {
+      double l = 0, w = 0;
+      if (!counted(bricks[j]) || !InLine(bricks[i], bricks[j], &l, &w)) continue;
+      out.in_line[i] = out.in_line[j] = true;
+      if (out.outline_pair[i] || out.outline_pair[j]) continue;
       for (const FamilyMember& m : stocked) {
         const double dl = std::min(std::abs(l - m.length) + std::abs(w - m.width),
                                    std::abs(w - m.length) + std::abs(l - m.width));
-        if (dl <= kOutlineTolerance) {
-          paired[i] = paired[j] = true;
-          break;
-        }
+        if (dl <= kInLine) out.outline_pair[i] = out.outline_pair[j] = true;
       }
     }
   }
-  return paired;
+  return out;
 }
 
 // Greedy nearest matching of same-colour detections to truth bricks within 12 mm.
 void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
            const std::string& tag, const std::vector<FamilyMember>& stocked) {
   const auto& bricks = truth["bricks"];
-  const std::vector<bool> outline_pair = InOutlinePairs(bricks, stocked);
+  const InLineBricks in_line = FindInLine(bricks, stocked);
+  const std::vector<bool>& outline_pair = in_line.outline_pair;
   std::vector<bool> used(result.bricks.size(), false);
   std::vector<bool> det_explained(result.bricks.size(), false);
   std::vector<bool> clear_of_colour;
@@ -208,6 +222,7 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     const bool clear = clear_of_colour[k];
     t.truth_clear += clear;
     t.in_outline_pairs += outline_pair[k];
+    t.truth_in_line += in_line.in_line[k];
     if (best < 0) {
       char where[128];
       std::snprintf(where, sizeof where, " %s at %.0f,%.0f (visible %.2f)%s",
@@ -221,6 +236,8 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
     ++t.matched;
     t.matched_clear += clear;
     t.matched_in_outline_pairs += outline_pair[k];
+    t.matched_in_line += in_line.in_line[k];
+    if (!in_line.in_line[k]) t.centre_err_not_in_line_m.push_back(best_d);
     t.centre_err_m.push_back(best_d);
     if (clear) t.centre_err_clear_m.push_back(best_d);
     const auto& size = b["size"];
@@ -411,11 +428,23 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
           "  outline pairs (two in line with one stocked brick's outline, within %.1f mm): %d, "
           "%d of their %d bricks matched | recall with one of each pair lost %.4f; the other "
           "bricks' recall %.4f\n",
-          1000 * kOutlineTolerance, pairs, t->matched_in_outline_pairs, t->in_outline_pairs,
+          1000 * kInLine, pairs, t->matched_in_outline_pairs, t->in_outline_pairs,
           t->truth ? double(t->truth - pairs) / t->truth : 1.0,
           t->truth > t->in_outline_pairs
               ? double(t->matched - t->matched_in_outline_pairs) / (t->truth - t->in_outline_pairs)
               : 1.0);
+      // The centre's tail is the bricks in line: a reading of a row of two in the other order
+      // puts each centre half their difference in length off (4 mm for a 2x3 and a 2x2).
+      const int not_in_line = t->truth - t->truth_in_line;
+      std::printf(
+          "  in line with another of their colour (a whole side shared, within %.1f mm): truth %d "
+          "matched %d | recall %.4f; the others: truth %d matched %d | recall %.4f | centre p95 "
+          "%.2f mm\n",
+          1000 * kInLine, t->truth_in_line, t->matched_in_line,
+          t->truth_in_line ? double(t->matched_in_line) / t->truth_in_line : 1.0, not_in_line,
+          t->matched - t->matched_in_line,
+          not_in_line ? double(t->matched - t->matched_in_line) / not_in_line : 1.0,
+          1000 * Percentile(t->centre_err_not_in_line_m, 0.95));
       // BRICKKIT_EVAL_VERBOSE=1 lists every miss and false detection, not only the first 12.
       const size_t listed = std::getenv("BRICKKIT_EVAL_VERBOSE") ? t->misses.size() : 12;
       std::printf("  detect median %.2f ms, p95 %.2f ms per frame\n", Percentile(t->detect_ms, 0.5),
@@ -440,15 +469,19 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
       const double clear_recall = t->truth_clear ? double(t->matched_clear) / t->truth_clear : 1.0;
       EXPECT_GE(clear_recall, lighting_colour ? 0.99 : 0.995) << scene << ", " << mode;
       EXPECT_LE(Percentile(t->centre_err_clear_m, 0.95), 0.002) << scene << ", " << mode;
+      // And the centre target holds on every brick but those in line with another: on the kept
+      // clutter frames 16000-21039 and 24000-29079 their centre p95 was 0.56-0.79 mm in both
+      // modes, against 0.84-4.31 mm for all.
+      EXPECT_LE(Percentile(t->centre_err_not_in_line_m, 0.95), 0.002) << scene << ", " << mode;
     }
   }
   if (!keep_env) fs::remove_all(dir);
 }
 
-// The outline pairs of a truth list: two 2x2 end to end in line, and two 1x4 side by side, are
-// a 2x4's outline; offset by 1.5 mm (a pixel) they are not, nor is a 2x2 and a 2x3 end to end
-// (a 2x5, not stocked), nor two of different colours.
-TEST(SimAccuracy, OutlinePairsAreBricksInLineWithAStockedBricksOutline) {
+// The bricks in line in a truth list, and its outline pairs: two 2x2 end to end in line, and
+// two 1x4 side by side, are a 2x4's outline; a 2x2 and a 2x3 end to end are in line, but a 2x5
+// is not stocked; two 2x2 offset by 1.5 mm (a pixel) are not in line, nor two of two colours.
+TEST(SimAccuracy, BricksInLineAndOutlinePairs) {
   const std::vector<FamilyMember> stocked = StockedConfig("scenes/demo3_clutter.yaml").family;
   auto brick = [](int id, const char* colour, double l, double w, double x, double y) {
     return nlohmann::json{
@@ -473,10 +506,15 @@ TEST(SimAccuracy, OutlinePairsAreBricksInLineWithAStockedBricksOutline) {
   add("blue", three, sq, at(0.5 * (sq + three) + gap, -0.1));
   add("red", sq, sq, at(0, -0.2));  // 8, 9: two 2x2 of two colours
   add("blue", sq, sq, at(sq + gap, -0.2));
-  const std::vector<bool> paired = InOutlinePairs(bricks, stocked);
-  const std::vector<bool> expected = {true,  true,  true,  true,  false,
-                                      false, false, false, false, false};
-  EXPECT_EQ(paired, expected);
+  const InLineBricks found = FindInLine(bricks, stocked);
+  const std::vector<bool> outline = {true,  true,  true,  true,  false,
+                                     false, false, false, false, false};
+  EXPECT_EQ(found.outline_pair, outline);
+  // The 2x2 and 2x3 are in line (a 2x5's outline); the pair out of line and the two colours
+  // are not.
+  const std::vector<bool> in_line = {true,  true, true, true,  false,
+                                     false, true, true, false, false};
+  EXPECT_EQ(found.in_line, in_line);
 }
 
 // One rendered frame with its depth (a fresh render in a temporary folder).
