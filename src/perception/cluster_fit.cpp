@@ -27,6 +27,9 @@ constexpr double kBetterThanOne = 0.05;  // how much less a fit must cost than o
 // A fit that would be accepted with another fit this much further off than kAmbiguous asks
 // is clear: the searches left (the pad of side faces, the other turns) are not made.
 constexpr double kClear = 0.02;
+// Bricks under this many pixels wide are searched once more, a pixel wider, when no fit is
+// accepted: see the pass loop in FitCluster.
+constexpr int kNarrowPx = 6;
 
 struct Placed {
   cv::Rect r;          // in the rotated canvas
@@ -207,18 +210,36 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     cv::integral(value, first_sum, CV_32S);  // every search's first placement is made on it
     cv::Mat back;
     cv::invertAffineTransform(turn, back);
-    // Side faces widen a brick's image by up to a pixel here. A pad of 2 won 2 of 391 fits
-    // (clutter seeds 16000-18039) and its searches were a third of the fit's instructions;
-    // without it, recall, precision and pose errors were the same on dev seeds 100-139 and on
-    // 16000-20039, and clutter 21000-21039 matched 3 bricks more: it is not searched.
-    for (int pad = 0; pad <= 1; ++pad) {
-      if (pad == 1 && (pairs_only || accepted(kClear))) continue;
+    // Side faces widen a brick's image by up to a pixel here: pass 1 pads every side by one.
+    // A pad of 2 won 2 of 391 fits (clutter seeds 16000-18039) and its searches were a third
+    // of the fit's instructions; without it, recall, precision and pose errors were the same
+    // on dev seeds 100-139 and on 16000-20039, and clutter 21000-21039 matched 3 bricks more:
+    // it is not searched.
+    // A narrow brick's width is rounded further from its image than a wide one's, and a pixel
+    // is a fifth of it: a 1x4 is 5.19 px wide here, searched as 5, and its image spans 6 to 7
+    // px where its edges or side faces show (clutter 21003: a 2x3, a 1x4 and a 2x2 end to end,
+    // fitted leaving 13.2% of the blob along the 1x4's sides). The pad of pass 1 widens the
+    // wide bricks too, past their images. So when no fit is accepted, pass 2 searches again
+    // with only the bricks under kNarrowPx a pixel wider. Kept clutter frames 16000-21039,
+    // matched / false from colour, then depth: 2327/3, 2325/2 -> 2333/3, 2331/2; 24000-24079
+    // 770/4, 769/1 -> 771/4, 769/1; 25000-25079 773/2, 770/3 -> 778/2, 775/3; 26000-26079
+    // 783/3, 778/1 -> 784/3, 779/1; 28000-28079 780/5 -> 782/5 in both; 29000-29079 781/1,
+    // 782/0 -> 782/1, 783/0. With depth 24068's 2x2 and 26043's 2x4 and 1x4 were lost.
+    bool narrow = false;
+    for (const FamilyMember& m : family)
+      narrow = narrow || std::lround(m.width * px_per_m) < kNarrowPx;
+    for (int pass = 0; pass < 3; ++pass) {
+      if (pass == 1 && (pairs_only || accepted(kClear))) continue;
+      if (pass == 2 && (!narrow || accepted(0.0))) continue;
+      const int pad = pass == 1 ? 1 : 0;
       for (int along = 0; along < 2; ++along) {
-        // Brick sides in pixels: the top face plus the side faces seen (pad).
+        // Brick sides in pixels: the top face plus the side faces seen (pad, or pass 2's pixel
+        // across a narrow brick).
         std::vector<cv::Size> sizes;
         for (const FamilyMember& m : family) {
           const int l = std::max(2, int(std::lround(m.length * px_per_m)) + pad);
-          const int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
+          int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
+          if (pass == 2 && w < kNarrowPx) ++w;
           sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
         }
         std::vector<State> states(1);

@@ -819,6 +819,17 @@ TEST(SimFrames, TwoBricksOffsetAlongTheirSeamAreReadAsTwo) {
   ExpectBricksFound(19016, "blue", {6, 7});
 }
 
+// Clusters with a 1x4, whose image is a pixel or two wider than the 5 px it is searched as,
+// fitted once more with the narrow bricks a pixel wider: clutter 21003's blue 2x3, 1x4 and
+// 2x2 end to end, 25008's two blue 1x4 end to end beside a 2x4 (read as the 2x4 and a 60 x 8
+// mm part that matched no brick), 17020's two red 1x4 side by side, offset along their seam,
+// beside a 2x4. Each brick is found, graspable, at its place.
+TEST(SimFrames, ClustersWithANarrowBrickAreFitted) {
+  ExpectBricksFound(21003, "blue", {5, 6, 8});
+  ExpectBricksFound(25008, "blue", {5, 6, 7});
+  ExpectBricksFound(17020, "red", {0, 1, 2});
+}
+
 // Clutter seed 101: two blue 2x4 lie side by side, a 32 x 32 mm square that is two 2x4, four
 // 2x2 or a 2x4 and two 2x2. Too ragged to be split by size and matching no brick, it was
 // rejected as no brick, so the controller could not push it apart. It is reported as touching
