@@ -378,14 +378,28 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     for (int x = 0; x < part.cols; ++x) {
       if (!in[x]) continue;
       const double u = t[0] * x + t[1] * y + t[2], v = t[3] * x + t[4] * y + t[5];
+      // A pixel inside two rectangles (they overlap where a pixel's worth of sides were
+      // searched) goes to the one it lies deeper in: its distance from the centre over the
+      // side, the larger of the two axes'. (It went to the first placed: clutter 26043's two
+      // 1x4 side by side, searched 6 px wide, overlapped by a column, and the second, 4 px
+      // wide with depth, matched no brick.) Against the first placed, matched from colour,
+      // then depth: kept clutter frames 16000-21039 2333, 2331 -> 2334, 2332, 26000-26079 784,
+      // 779 -> 784, 781, the rest and the false detections the same, none lost. Centre p95
+      // lower on 12 of the 20 sets and modes of 16000-28079, higher on none (17000-17039 from
+      // colour 3.73 -> 3.55 mm, 18000-18039 1.81 -> 1.26); yaw p95 lower on 10, higher on 3
+      // (18000-18039 with depth 1.60 -> 1.76 deg; 21000-21039 1.67 -> 1.70, 1.71 -> 1.80);
+      // lighting the same.
       size_t owner = 0;
-      double nearest = 1e18;
+      double nearest = 1e18, deepest = 1e18;
       for (size_t i = 0; i < best.size(); ++i) {
         const cv::Rect& r = best[i].r;
         const double du = std::max({r.x - 0.5 - u, 0.0, u - (r.x + r.width - 0.5)});
         const double dv = std::max({r.y - 0.5 - v, 0.0, v - (r.y + r.height - 0.5)});
         const double d = du * du + dv * dv;
-        if (d < nearest) nearest = d, owner = i;
+        const double inside = std::max(std::abs(u - (r.x + 0.5 * (r.width - 1))) / r.width,
+                                       std::abs(v - (r.y + 0.5 * (r.height - 1))) / r.height);
+        if (d < nearest || (d == 0 && nearest == 0 && inside < deepest))
+          nearest = d, owner = i, deepest = inside;
       }
       out[owner].mask.at<uint8_t>(y, x) = 255;
     }

@@ -823,11 +823,14 @@ TEST(SimFrames, TwoBricksOffsetAlongTheirSeamAreReadAsTwo) {
 // fitted once more with the narrow bricks a pixel wider: clutter 21003's blue 2x3, 1x4 and
 // 2x2 end to end, 25008's two blue 1x4 end to end beside a 2x4 (read as the 2x4 and a 60 x 8
 // mm part that matched no brick), 17020's two red 1x4 side by side, offset along their seam,
-// beside a 2x4. Each brick is found, graspable, at its place.
+// beside a 2x4; 26043's two red 1x4 side by side beside a 2x4, whose fit overlaps the two by
+// a column (with depth the second was measured 5 mm wide while the first took the column).
+// Each brick is found, graspable, at its place.
 TEST(SimFrames, ClustersWithANarrowBrickAreFitted) {
   ExpectBricksFound(21003, "blue", {5, 6, 8});
   ExpectBricksFound(25008, "blue", {5, 6, 7});
   ExpectBricksFound(17020, "red", {0, 1, 2});
+  ExpectBricksFound(26043, "red", {0, 1, 2});
 }
 
 // Clutter seed 101: two blue 2x4 lie side by side, a 32 x 32 mm square that is two 2x4, four
