@@ -228,7 +228,9 @@ void Score(const nlohmann::json& truth, const DetectionResult& result, Tally& t,
       std::snprintf(where, sizeof where, " %s at %.0f,%.0f (visible %.2f)%s",
                     b.value("size_name", std::string("?")).c_str(), b["u"].get<double>(),
                     b["v"].get<double>(), b.value("visible_fraction", 1.0),
-                    outline_pair[k] ? ", of an outline pair" : "");
+                    outline_pair[k]      ? ", of an outline pair"
+                    : in_line.in_line[k] ? ", in line with another"
+                                         : "");
       t.misses.push_back(tag + " " + colour + " id " + std::to_string(b["id"].get<int>()) + where);
       continue;
     }
