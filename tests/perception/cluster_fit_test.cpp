@@ -127,6 +127,55 @@ TEST(ClusterFit, TheOutlinesEdgesGiveAClustersYaw) {
   EXPECT_LT(edge_max, 6.0);
 }
 
+// At the clutter camera's scale a 1x4 is 5.19 px wide, searched as 5, and its image is wider
+// where its edges show. A 2x3, a 1x4 and a 2x2 end to end (clutter 21003), the 1x4 along one
+// side of the row and drawn 6.5 px wide, at 11 yaws: with the search with the narrow brick a
+// pixel wider, 7 are fitted as those three, each at its place (3 without it; at 10, -40, -62
+// and -75 deg neither fits).
+TEST(ClusterFit, ARowWithANarrowBrickImagedWideIsFitted) {
+  constexpr double kCameraPxPerM = 664.8;
+  const std::vector<FamilyMember> family = [] {
+    PerceptionConfig c = DefaultPerceptionConfig();
+    KeepStockedFamily({"2x2", "2x3", "2x4", "1x4"}, "clutter", &c);
+    return c.family;
+  }();
+  auto member = [&](const std::string& name) {
+    for (const FamilyMember& m : family)
+      if (m.name == name) return m;
+    throw std::runtime_error("no family member " + name);
+  };
+  const FamilyMember b23 = member("2x3"), b14 = member("1x4"), b22 = member("2x2");
+  int fitted_rows = 0;
+  for (const double yaw : {0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, -20.0, -40.0, -62.0, -75.0}) {
+    const double a = yaw * M_PI / 180, gap = 0.0004;
+    const cv::Point2d along(std::cos(a), std::sin(a)), across(-std::sin(a), std::cos(a));
+    const cv::Point2d c23(60.2, 59.7);
+    const double wide14 = 6.5 / kCameraPxPerM;  // m: the 1x4 as imaged
+    const cv::Point2d c14 = c23 + (along * (0.5 * (b23.length + b14.length) + gap) +
+                                   across * (0.5 * (b23.width - wide14))) *
+                                      kCameraPxPerM;
+    const cv::Point2d c22 =
+        c23 +
+        along * ((0.5 * b23.length + b14.length + 0.5 * b22.length + 2 * gap) * kCameraPxPerM);
+    cv::Mat mask = cv::Mat::zeros(120, 120, CV_8U);
+    DrawExact(mask, c23, b23.length * kCameraPxPerM, b23.width * kCameraPxPerM, yaw);
+    DrawExact(mask, c14, b14.length * kCameraPxPerM, 6.5, yaw);
+    DrawExact(mask, c22, b22.length * kCameraPxPerM, b22.width * kCameraPxPerM, yaw);
+    const std::vector<FittedBrick> fitted = FitCluster(mask, kCameraPxPerM, family);
+    if (fitted.empty()) continue;
+    ASSERT_EQ(fitted.size(), 3u) << "yaw " << yaw;
+    ++fitted_rows;
+    // Each brick's pixels lie about its centre.
+    for (const cv::Point2d& c : {c23, c14, c22}) {
+      double nearest = 1e9;
+      for (const FittedBrick& f : fitted)
+        nearest = std::min(nearest, cv::norm(Centroid(f.mask) - c));
+      EXPECT_LT(nearest, 1.5) << "yaw " << yaw << ", the brick at " << c;
+    }
+  }
+  EXPECT_GE(fitted_rows, 7);
+}
+
 TEST(ClusterFit, ABlobOneBrickExplainsIsLeftWhole) {
   // Two 2x2s side by side are the outline of one 2x4: one brick explains it better.
   const FamilyMember& b22 = Member("2x2");
