@@ -472,8 +472,8 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
       EXPECT_GE(clear_recall, lighting_colour ? 0.99 : 0.995) << scene << ", " << mode;
       EXPECT_LE(Percentile(t->centre_err_clear_m, 0.95), 0.002) << scene << ", " << mode;
       // And the centre target holds on every brick but those in line with another: on the kept
-      // clutter frames 16000-21039 and 24000-29079 their centre p95 was 0.56-0.79 mm in both
-      // modes, against 0.84-4.31 mm for all.
+      // clutter frames 16000-21039 and 24000-30079 the others' centre p95 was 0.53-0.71 mm in
+      // both modes, against 0.67-4.14 mm for all.
       EXPECT_LE(Percentile(t->centre_err_not_in_line_m, 0.95), 0.002) << scene << ", " << mode;
     }
   }
