@@ -178,6 +178,14 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
   auto accepted = [&](double margin) {
     return good() && other_cost >= best_cost + kAmbiguous + margin;
   };
+  // Brick sides in pixels, the top faces' (length, width); whether any brick is narrow.
+  std::vector<cv::Size> top_px;
+  bool narrow = false;
+  for (const FamilyMember& m : family) {
+    top_px.emplace_back(std::max(2, int(std::lround(m.length * px_per_m))),
+                        std::max(2, int(std::lround(m.width * px_per_m))));
+    narrow = narrow || top_px.back().height < kNarrowPx;
+  }
   // Bricks of a cluster share their yaw, and the sides of the blob's outline run along it; the
   // rectangle of a staircase of them is turned from it. So the fit is tried at the yaw of the
   // outline's edges and a degree either side of it. Against five turns of the rectangle,
@@ -225,9 +233,6 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
     // 770/4, 769/1 -> 771/4, 769/1; 25000-25079 773/2, 770/3 -> 778/2, 775/3; 26000-26079
     // 783/3, 778/1 -> 784/3, 779/1; 28000-28079 780/5 -> 782/5 in both; 29000-29079 781/1,
     // 782/0 -> 782/1, 783/0. With depth 24068's 2x2 and 26043's 2x4 and 1x4 were lost.
-    bool narrow = false;
-    for (const FamilyMember& m : family)
-      narrow = narrow || std::lround(m.width * px_per_m) < kNarrowPx;
     for (int pass = 0; pass < 3; ++pass) {
       if (pass == 1 && (pairs_only || accepted(kClear))) continue;
       if (pass == 2 && (!narrow || accepted(0.0))) continue;
@@ -236,9 +241,9 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
         // Brick sides in pixels: the top face plus the side faces seen (pad, or pass 2's pixel
         // across a narrow brick).
         std::vector<cv::Size> sizes;
-        for (const FamilyMember& m : family) {
-          const int l = std::max(2, int(std::lround(m.length * px_per_m)) + pad);
-          int w = std::max(2, int(std::lround(m.width * px_per_m)) + pad);
+        for (const cv::Size& top : top_px) {
+          const int l = top.width + pad;
+          int w = top.height + pad;
           if (pass == 2 && w < kNarrowPx) ++w;
           sizes.push_back(along ? cv::Size(w, l) : cv::Size(l, w));
         }
@@ -389,17 +394,20 @@ std::vector<FittedBrick> FitCluster(const cv::Mat& part, double px_per_m,
       // colour 3.73 -> 3.55 mm, 18000-18039 1.81 -> 1.26); yaw p95 lower on 10, higher on 3
       // (18000-18039 with depth 1.60 -> 1.76 deg; 21000-21039 1.67 -> 1.70, 1.71 -> 1.80);
       // lighting the same.
+      // Outside every rectangle, the nearest one (its squared distance, > 0); inside one, the
+      // one it lies deepest in (its depth less 1, < 0).
       size_t owner = 0;
-      double nearest = 1e18, deepest = 1e18;
+      double nearest = 1e18;
       for (size_t i = 0; i < best.size(); ++i) {
         const cv::Rect& r = best[i].r;
         const double du = std::max({r.x - 0.5 - u, 0.0, u - (r.x + r.width - 0.5)});
         const double dv = std::max({r.y - 0.5 - v, 0.0, v - (r.y + r.height - 0.5)});
-        const double d = du * du + dv * dv;
-        const double inside = std::max(std::abs(u - (r.x + 0.5 * (r.width - 1))) / r.width,
-                                       std::abs(v - (r.y + 0.5 * (r.height - 1))) / r.height);
-        if (d < nearest || (d == 0 && nearest == 0 && inside < deepest))
-          nearest = d, owner = i, deepest = inside;
+        const double d = du > 0 || dv > 0
+                             ? du * du + dv * dv
+                             : std::max(std::abs(u - (r.x + 0.5 * (r.width - 1))) / r.width,
+                                        std::abs(v - (r.y + 0.5 * (r.height - 1))) / r.height) -
+                                   1.0;
+        if (d < nearest) nearest = d, owner = i;
       }
       out[owner].mask.at<uint8_t>(y, x) = 255;
     }

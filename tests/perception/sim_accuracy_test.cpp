@@ -36,7 +36,7 @@ struct Tally {
   int truth_clear = 0, matched_clear = 0;
   int false_on_touching = 0;  // false detections on bricks touching another of their colour
   std::vector<double> centre_err_clear_m, yaw_err_clear_rad;
-  // Bricks of outline pairs (OutlinePairs): from one frame at most one of each pair can be
+  // Bricks of outline pairs (FindInLine): from one frame at most one of each pair can be
   // matched; how many of them were.
   int in_outline_pairs = 0, matched_in_outline_pairs = 0;
   // Bricks in line with another of their colour (InLine), and the centre errors of the others.
