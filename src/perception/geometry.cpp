@@ -322,6 +322,43 @@ Eigen::Matrix<double, N, 1> DampedStep(const Eigen::Matrix<double, 5, 5>& jtj,
   return m.ldlt().solve(-jtr.head<N>());
 }
 
+// Whether the image pixel (x, y) is of the class label but no 3x3 square of that class holds
+// it: the opening of the class mask took it off, and a blob lacks it. Those are the brick's
+// pixels where its outline is a staircase one pixel deep: the corners and ends of a brick
+// turned from the pixel grid, most of a thin one's end (a 1x4 at 45 deg measured 1.5 px short
+// of its 21.1 px top by the outline fit without them, a row of two 1x4 2.2 px short).
+// Counting them, the free fit's median length error on clutter 30000-30039 went -0.58 -> -0.12
+// px (1x4), -0.26 -> -0.10 (2x4), -0.14 -> -0.01 (2x2); yaw p95 on the 12 clutter sets
+// (16000-21039, 24000-30079) 1.30-2.38 -> 0.99-1.94 deg from colour and 1.30-2.13 -> 0.99-1.86
+// with depth, lighting's 1.50-1.94 -> 0.75-1.17 in both; matched / false, colour then depth:
+// kept clutter 16000-21039 2334/3, 2332/2 -> 2334/3, 2334/1; 24000-30079 (4785) 4673/19,
+// 4668/10 -> 4674/18, 4675/11 (30002: a 2x3 and a 2x4 end to end now read as 2x2, 2x2, 2x3,
+// 0.2 mm apart in length); lighting the same within one either way.
+bool OpenedAway(const cv::Mat& bgr, const uint8_t* labels, int label, int x, int y) {
+  auto of_class = [&](int u, int v) {
+    if (u < 0 || v < 0 || u >= bgr.cols || v >= bgr.rows) return false;
+    const uint8_t* q = bgr.ptr<uint8_t>(v) + 3 * u;
+    return labels[ColourLut::Index(q[0], q[1], q[2])] == label;
+  };
+  if (label <= 0 || !of_class(x, y)) return false;
+  for (int y0 = y - 2; y0 <= y; ++y0) {
+    for (int x0 = x - 2; x0 <= x; ++x0) {
+      bool full = true;
+      for (int j = 0; j < 3 && full; ++j)
+        for (int i = 0; i < 3 && full; ++i) full = of_class(x0 + i, y0 + j);
+      if (full) return false;
+    }
+  }
+  return true;
+}
+
+// The colour table's label of the class named colour (1-based, as ClassifyRgb's), or 0.
+int ClassLabel(const PerceptionConfig& cfg, const std::string& colour) {
+  for (size_t i = 0; i < cfg.colours.size(); ++i)
+    if (cfg.colours[i].name == colour) return int(i) + 1;
+  return 0;
+}
+
 // Refines a brick's rectangle (image pixels; part's pixels at part_origin in bgr) by fitting
 // its outline to the part. The blob is the top face and the side faces turned to the camera:
 // the top face swept towards the nadir's image by sweep (px), a hexagon. A pixel's predicted
@@ -331,10 +368,11 @@ Eigen::Matrix<double, N, 1> DampedStep(const Eigen::Matrix<double, 5, 5>& jtj,
 // and angle with that member's sides (a start within 10% of one goes to that fit at once). Moments
 // and edge lines measure a small brick's axis with a bias from the side faces and corners; the fit
 // models both (lighting yaw p95 3.48 -> 1.95 deg, seeds 100-139; 33 us a brick on the bench).
+// labels: the colour table's classes; label: the part's class (1-based; see OpenedAway).
 cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::Mat& bgr,
-                           const cv::Rect& box, const uint8_t* core, const cv::Point2f& part_origin,
-                           const cv::RotatedRect& start, const cv::Point2f& sweep,
-                           const std::vector<cv::Size2f>& sides_px) {
+                           const cv::Rect& box, const uint8_t* core, const uint8_t* labels,
+                           int label, const cv::Point2f& part_origin, const cv::RotatedRect& start,
+                           const cv::Point2f& sweep, const std::vector<cv::Size2f>& sides_px) {
   // Only pixels near the outline can change their predicted coverage as the fit moves from a
   // start as close as SoftRect's: the ring 1 px either side of the part's edge. Against 2 px
   // either side, on the kept frames 16000-21039: clutter matched 2217 -> 2218 (colour) and
@@ -354,7 +392,11 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
     for (int x = r.x; x < r.x + r.width; ++x, px += 3) {
       if (!out[x - r.x] || in[x - r.x]) continue;
       float value = 0;
-      if (m[x]) value = (!kSoft || core[ColourLut::Index(px[0], px[1], px[2])]) ? 1.0f : kSoft;
+      if (m[x]) {
+        value = (!kSoft || core[ColourLut::Index(px[0], px[1], px[2])]) ? 1.0f : kSoft;
+      } else if (OpenedAway(bgr, labels, label, box.x + x, box.y + y)) {
+        value = 1.0f;
+      }
       ring_x.push_back(float(x)), ring_y.push_back(float(y)), ring_value.push_back(value);
     }
   }
@@ -582,7 +624,8 @@ constexpr double kThinRow = 0.012;  // m, 1.5 studs
 constexpr double kThinAspectAllowance = 1.125;
 
 // A row of pieces and how far its length is off the side it spans (relative, plus 0.03
-// when it mixes pieces along and across).
+// when it mixes pieces along and across, and kRowPiece for each piece past two).
+constexpr double kRowPiece = 0.005;
 struct Row {
   std::vector<RowPiece> pieces;
   double err = 0;
@@ -617,8 +660,15 @@ std::vector<RowPiece> DecomposeRow(const std::vector<FamilyMember>& family, doub
         if (std::abs(p.along - other) < 0.002) continue;
         (p.along > other ? along : crosswise) += 1;
       }
-      const double e = std::abs(sum - span) / span + (along && crosswise ? 0.03 : 0.0);
-      if (e <= 0.05) rows.push_back({std::move(row), e});
+      const double size_err = std::abs(sum - span) / span;
+      // Of rows whose sums differ by less than a length is measured to (a 2x4 and a 2x3 end to
+      // end, 56.0 mm, against two 2x2 and a 2x3, 56.2), the one of fewer bricks. With the
+      // outline fit's lengths whole (OpenedAway), against none: false detections on the 12
+      // clutter sets 21 -> 14 from colour, 12 -> 9 with depth, matched 2 and 1 fewer of 7172;
+      // lighting the same.
+      const double e =
+          size_err + (along && crosswise ? 0.03 : 0.0) + kRowPiece * double(row.size() - 2);
+      if (size_err <= 0.05) rows.push_back({std::move(row), e});
     };
     for (size_t i = 0; i < n; ++i) {
       for (size_t j = 0; j < n; ++j) {
@@ -920,7 +970,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
         for (const FamilyMember& m : cfg.family)
           sides_px.emplace_back(float(m.length * ctx.scale->px_per_m),
                                 float(m.width * ctx.scale->px_per_m));
-        rect = FitOutline(part, own, ctx.bgr, box, ctx.core,
+        rect = FitOutline(part, own, ctx.bgr, box, ctx.core, ctx.labels, ClassLabel(cfg, colour),
                           cv::Point2f(float(box.x), float(box.y)), rect, sweep, sides_px);
       }
     }

@@ -172,7 +172,11 @@ TEST(Seams, ARowOfBricksIsReadInTheOrderItsSeamsShow) {
        std::vector<std::vector<std::string>>{{"2x4", "2x3"}, {"2x3", "2x4"}}) {
     LineOfBricks line(sizes);
     for (const double yaw : Turns(8)) {
-      EXPECT_TRUE(line.EachBrickSeen(line.Lay(yaw))) << Describe(sizes, yaw);
+      const LineOfBricks::Seen s = line.Lay(yaw);
+      std::string what;
+      for (const Brick& b : s.bricks) what += " [" + b.size + " " + b.note + "]";
+      for (const std::string& why : s.rejected) what += " [rejected: " + why + "]";
+      EXPECT_TRUE(line.EachBrickSeen(s)) << Describe(sizes, yaw) << ":" << what;
     }
   }
 }

@@ -323,13 +323,15 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // p95 0.47 mm in both modes. With the family narrowed to the scene's stock (no 2x6 in
   // demo3_clutter, so a 2x6 outline is two bricks), clutter recall 0.958, precision 0.989
   // (1.000 with depth), centre p95 3.5 mm.
-  if (scene == "scenes/demo3_clutter.yaml") return {0.94, with_depth ? 0.98 : 0.97, 0.005, 2.6};
+  // With the pixels the mask's opening took off counted in the outline fit, yaw p95 here went
+  // 1.98 -> 0.76 deg (clutter) and 2.12 -> 0.77 (lighting), in both modes.
+  if (scene == "scenes/demo3_clutter.yaml") return {0.94, with_depth ? 0.98 : 0.97, 0.005, 1.2};
   // With depth, pieces of hidden bricks flagged and shadows flat on the table rejected,
   // lighting reaches the issue's recall and precision on 5000-5009 (1.000 / 1.000) and on
   // unseen 18000-21039 (recall >= 0.9967, precision >= 0.9967); its yaw p95 here is 2.21 deg
   // (50 elongated bricks: the third worst), 1.66-1.96 deg there.
   if (scene == "scenes/lighting.yaml")
-    return {with_depth ? 0.995 : 0.99, with_depth ? 0.995 : 0.93, 0.0006, 2.6};
+    return {with_depth ? 0.995 : 0.99, with_depth ? 0.995 : 0.93, 0.0006, 1.2};
   return {};
 }
 
@@ -833,6 +835,16 @@ TEST(SimFrames, ClustersWithANarrowBrickAreFitted) {
   ExpectBricksFound(25008, "blue", {5, 6, 7});
   ExpectBricksFound(17020, "red", {0, 1, 2});
   ExpectBricksFound(26043, "red", {0, 1, 2});
+}
+
+// Two 1x4 end to end, turned near 45 deg from the pixel grid: their image is a staircase one
+// pixel deep along its sides and ends, which the colour mask's opening takes off, and the
+// outline fit measured the row 2.2 px (3.4 mm) short of its 64.4 mm, more than the rows' size
+// tolerance allows with depth: clutter 26040's blue pair, 25066's beside a 2x2, were "no
+// brick". Each brick is found, of its size and at its place, from colour and with depth.
+TEST(SimFrames, ThinRowsTurnedFromThePixelGridAreMeasuredWhole) {
+  ExpectBricksFound(26040, "blue", {5, 9});
+  ExpectBricksFound(25066, "blue", {7, 8});
 }
 
 // Clutter seed 101: two blue 2x4 lie side by side, a 32 x 32 mm square that is two 2x4, four
