@@ -774,9 +774,11 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
 
   // The bin is seen only when the arm is not above it: a release is verified by the next image
   // taken with the arm elsewhere (over the next brick, or at home at the end).
-  Order in_bin;                           // verified by an image of the bin
-  Order pending;                          // released since the last verification
-  Order dropped_near_bin;                 // dropped on the way, maybe into the bin
+  Order in_bin;   // verified by an image of the bin
+  Order pending;  // released since the last verification
+  // Bricks dropped on the way, maybe into the bin: per colour, how many may have fallen (the
+  // one held, and those that touched it and may have come up with it).
+  Order dropped_near_bin;
   Order released;                         // let go over the bin, or seen to fall into it
   std::vector<Eigen::Vector2d> given_up;  // places where a brick could not be picked
   // Bricks put back because a touching piece came up with them, and those tried once more.
@@ -820,15 +822,23 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
         CountBin(Perceive(options, final ? "bin_final" : "bin"), &report.warnings);
     if (options.observer != nullptr) options.observer->OnBinCount(final, counted);
     // A brick dropped on the way may have fallen into the bin: one more of its colour than
-    // expected is that brick, part of the kit.
+    // expected is that brick, part of the kit; more, up to the bricks that touched it, are
+    // those that came up with it and fell too. Those not seen yet may be seen by a later
+    // count (the arm hid them).
     for (auto it = dropped_near_bin.begin(); it != dropped_near_bin.end();) {
-      const auto& [c, n] = *it;
+      auto& [c, n] = *it;
       const int extra = (counted.count(c) ? counted.at(c) : 0) - in_bin[c] - pending[c];
       if (extra > 0) {
-        pending[c] += std::min(extra, n);
-        released[c] += std::min(extra, n);
-        report.warnings.push_back("a " + c +
-                                  " brick that fell from the fingers is in the bin: counted");
+        const int fell = std::min(extra, n);
+        pending[c] += fell;
+        released[c] += fell;
+        report.warnings.push_back(
+            fell == 1 ? "a " + c + " brick that fell from the fingers is in the bin: counted"
+                      : std::to_string(fell) + " " + c +
+                            " bricks that fell from the fingers are in the bin: counted");
+        n -= fell;
+      }
+      if (n <= 0) {
         it = dropped_near_bin.erase(it);
       } else {
         ++it;
@@ -975,7 +985,11 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     holding.reset();
     if (dropped) {
       pick.outcome = "dropped";
-      ++dropped_near_bin[b.colour];
+      // A brick that touched it may have come up with it and fallen too (regression 19068: a
+      // blue 1x4 lifted with the 2x4 beside it, both fell into the bin; the 2x4, hidden by the
+      // arm at the first count and seen at the next, was not counted, and the kit got a third
+      // blue).
+      dropped_near_bin[b.colour] += 1 + static_cast<int>(target.touching.size());
       ++slots_used;
       verify_bin(false);  // the arm is over the table now: count before choosing again
       // Not seen in the bin: the arm, still near it, may hide it (regression 24177 with a drop:

@@ -296,6 +296,25 @@ TEST(Kitting, AFallenBrickBesideASlotIsCountedOnceNotAsMultiplesOfTheBrickLetGoT
       << "the dropped brick no longer falls into the bin: pick another case";
 }
 
+// Regression seed 19068 with a drop: the first pick, a blue 1x4 beside a blue 2x4, lifts both,
+// and both fall into the bin 0.5 s into the transfer. The first count after the drop sees one
+// (the arm hides the other); the next sees two. Only the one held was counted as fallen, and
+// the next blue pick over-filled the kit with a third. Each brick that touched the dropped one
+// may have fallen with it: both are counted, and no blue is picked.
+TEST(Kitting, BricksThatCameUpTogetherAndFellIntoTheBinAreAllCounted) {
+  const Order order = {{"red", 3}, {"blue", 2}};
+  const KitRun r = Trial("regression", 19068, order, "drop:0.5");
+  ExpectRightKit(r, order);
+  for (const PickRecord& p : r.report.picks)
+    EXPECT_FALSE(p.colour == "blue" && p.outcome == "placed")
+        << "a blue was placed: if the kit is right, the two no longer fall together (pick "
+           "another case)";
+  int fallen = 0;
+  for (const std::string& w : r.report.warnings)
+    fallen += w.find("blue brick that fell from the fingers is in the bin") != std::string::npos;
+  EXPECT_EQ(fallen, 2);
+}
+
 // Clutter seed 16006: a red tool (a smooth bar the size of three bricks in a row) is no
 // bricks to perception. Waiting for more red than the table holds, the controller pushed it
 // twice as a blob of no brick size. It pushes clumps that may be bricks, not tools.
