@@ -620,8 +620,10 @@ constexpr double kThinRow = 0.012;  // m, 1.5 studs
 // 2239/24, 2231/22 for a thin part's limit of 8.5 to 10 (9 taken); a max_aspect of 8.5 for every
 // part instead: 2235/27, 2231/22 (a blue tool read as a row of three 2x6 from colour, seed 18019).
 //   Both, at four samples a pixel: 2244/28, 2231/22 -> 2252/25, 2239/19. Unseen clutter
-// 24000-24079: 733/11, 732/11 -> 739/9, 738/9 (centre p95 the same).
-constexpr double kThinAspectAllowance = 1.125;
+// 24000-24079: 733/11, 732/11 -> 739/9, 738/9 (centre p95 the same). Rows of three pieces are
+// read too (DecomposeRow): three 1x4 end to end are 12.4 times as long as wide (clutter
+// 28016's blue three, rejected as too elongated at 9). So 13.2.
+constexpr double kThinAspectAllowance = 1.65;
 
 // A row of pieces and how far its length is off the side it spans (relative, plus 0.03
 // when it mixes pieces along and across, and kRowPiece for each piece past two).
@@ -1127,8 +1129,11 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
     if (m < 0 && !flat && kind != PartKind::kConnected) {
       return reject("top " + Mm(h) + " mm above the table: no brick lying flat (a tool?)", true);
     }
-    // A top larger than a brick's with no stud on it: no bricks (see kNoStuds).
-    const bool row_sized = kind != PartKind::kConnected && m < 0 &&
+    // A top larger than a brick's with no stud on it: no bricks (see kNoStuds). Not asked of a
+    // row one stud wide: its inner top, the part eroded, is a line along the studs' middles
+    // (clutter 28016's three blue 1x4 end to end showed studs on under kNoStuds of it), and
+    // the smooth things of a brick's colour, tools, are 16-26 mm wide.
+    const bool row_sized = kind != PartKind::kConnected && m < 0 && width >= kThinRow &&
                            !DecomposeRow(cfg.family, length, width, 1).empty();
     if (row_sized && ShowsNoStuds(ctx, part, own, box)) return reject(kNoteNoStuds, true);
     // Bricks of a cluster touch in a line with no visible seam: a rectangle whose sides are

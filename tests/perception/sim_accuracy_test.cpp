@@ -847,6 +847,14 @@ TEST(SimFrames, ThinRowsTurnedFromThePixelGridAreMeasuredWhole) {
   ExpectBricksFound(25066, "blue", {7, 8});
 }
 
+// Three 1x4 end to end (clutter 28016's blue three at 46 deg), 12.4 times as long as wide: a
+// wider part that long is a tool, and this one was rejected as too elongated; allowed that,
+// as no bricks, its eroded top a line along the studs' middles that shows no stud. Each brick
+// is found, of its size and at its place, from colour and with depth.
+TEST(SimFrames, ARowOfThreeBricksOneStudWideIsSplit) {
+  ExpectBricksFound(28016, "blue", {5, 6, 7});
+}
+
 // Clutter seed 101: two blue 2x4 lie side by side, a 32 x 32 mm square that is two 2x4, four
 // 2x2 or a 2x4 and two 2x2. Too ragged to be split by size and matching no brick, it was
 // rejected as no brick, so the controller could not push it apart. It is reported as touching
