@@ -62,6 +62,13 @@ class PushLog {
   std::optional<bool> PairProbe(const Brick& b, const std::vector<std::string>& stock,
                                 double* push_yaw, bool* known_pair) const;
 
+  // The brick of `size` and `colour` at `xy` has left the table (picked, or dropped on the
+  // way): the pushes that showed it to be one brick are forgotten, and no longer vouch for
+  // another blob there (demo3_clutter 26043: a 2x4 probed, held together and was kitted; two
+  // 1x4 pushed side by side at the same place later looked like a 2x4, were taken for the
+  // brick already probed, and were kitted as one).
+  void Taken(const Eigen::Vector2d& xy, const std::string& size, const std::string& colour);
+
   // Where blobs were pushed, and about where each went if it moved whole.
   std::vector<Eigen::Vector2d> Probed() const;
 

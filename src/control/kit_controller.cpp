@@ -983,6 +983,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
     // Open just enough to let go: the next brick of the same size needs no other opening.
     backend_.gripper->Move(target.opening, kOpenSpeed);
     holding.reset();
+    pushes_.Taken(xy, b.size, b.colour);  // off the table, into the bin or on the way
     if (dropped) {
       pick.outcome = "dropped";
       // A brick that touched it may have come up with it and fallen too (regression 19068: a

@@ -121,6 +121,12 @@ std::optional<bool> PushLog::PairProbe(const Brick& b, const std::vector<std::st
   return std::nullopt;
 }
 
+void PushLog::Taken(const Eigen::Vector2d& xy, const std::string& size, const std::string& colour) {
+  std::erase_if(pushes_, [&](const Push& p) {
+    return p.held == 1 && p.size == size && p.colour == colour && (p.to - xy).norm() < kSameBlob;
+  });
+}
+
 std::vector<Eigen::Vector2d> PushLog::Probed() const {
   std::vector<Eigen::Vector2d> out;
   for (const Push& p : pushes_) out.push_back(p.at);

@@ -315,6 +315,17 @@ TEST(Kitting, BricksThatCameUpTogetherAndFellIntoTheBinAreAllCounted) {
   EXPECT_EQ(fallen, 2);
 }
 
+// Clutter seed 26043: a red 2x4 beside two 1x4 side by side. The 2x4, probed with a push, held
+// together and was kitted; the two 1x4, pushed later to the same place side by side, looked
+// like a 2x4 and were taken for the one already probed: both went in as one, a fifth red in a
+// kit of four reported as right. The probe is forgotten when its brick leaves the table.
+TEST(Kitting, APairThatLooksLikeABrickProbedAndKittedIsProbedItself) {
+  const Order order = {{"red", 4}, {"blue", 1}};
+  const KitRun r = Trial("demo3_clutter", 26043, order);
+  ExpectRightKit(r, order);
+  EXPECT_GE(r.report.pushes, 3) << "the pair is no longer pushed there: pick another case";
+}
+
 // Clutter seed 16006: a red tool (a smooth bar the size of three bricks in a row) is no
 // bricks to perception. Waiting for more red than the table holds, the controller pushed it
 // twice as a blob of no brick size. It pushes clumps that may be bricks, not tools.

@@ -114,6 +114,29 @@ TEST(PushLog, ABrickThatHeldTogetherIsNotProbedAgainAsThatSize) {
             std::optional<bool>(true));
 }
 
+TEST(PushLog, APushThatShowedOneBrickNoLongerVouchesOnceThatBrickIsTaken) {
+  const std::vector<std::string> stock = {"1x4", "2x4"};
+  PushLog log;
+  double yaw = 0;
+  bool known_pair = false;
+  // A 2x4 pushed one half along held together: one brick, not probed again there.
+  log.Add({0.42, 0.21}, {0.39, 0.22}, "2x4", "red", true);
+  DetectionResult seen;
+  seen.bricks.push_back(Seen("red", "2x4", 0.39, 0.22));
+  log.Judge(seen);
+  const Brick later = Seen("red", "2x4", 0.40, 0.22);
+  EXPECT_EQ(log.PairProbe(later, stock, &yaw, &known_pair), std::nullopt);
+  // Another brick's leaving the table, of another size or colour, changes nothing.
+  log.Taken({0.39, 0.22}, "1x4", "red");
+  log.Taken({0.39, 0.22}, "2x4", "blue");
+  log.Taken({0.30, 0.10}, "2x4", "red");
+  EXPECT_EQ(log.PairProbe(later, stock, &yaw, &known_pair), std::nullopt);
+  // That one taken, a 2x4 seen there since is another blob: probed.
+  log.Taken({0.39, 0.22}, "2x4", "red");
+  EXPECT_EQ(log.PairProbe(later, stock, &yaw, &known_pair), std::optional<bool>(true));
+  EXPECT_FALSE(known_pair);
+}
+
 TEST(PushLog, ABrickThatCameApartAndLooksWholeAgainIsAKnownPair) {
   const std::vector<std::string> stock = {"1x2", "2x2", "2x3"};
   PushLog log;
