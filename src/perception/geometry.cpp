@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 namespace brickkit::perception {
 
@@ -311,6 +312,14 @@ double EdgeAxisDeg(const std::vector<cv::Point>& contour, const cv::RotatedRect&
 // a brick pixel in the outline fit (lighting seeds 100-139: one false 2x3 pair gone, yaw p95
 // 2.03 -> 1.95 deg; 0.7 measured as 0).
 constexpr float kSoft = 0.5f;
+
+// FindOffsetPair: a brick's outline fitted worse than this (mean squared coverage error of its
+// ring) is fitted as two as well; the two are taken when they fit within the caller's gain
+// (kOffsetPairGain) of the one's error, offset along their seam by kOffsetPairMinShear px or
+// more (less is a pair whose union is the brick's outline: the image cannot tell them from
+// it). On clutter 24000-30079 the outlines of whole bricks read as 2x4 fitted at 0.035 (median)
+// and 0.057 (p95); of the pairs read as one, a third over 0.1.
+constexpr double kOffsetPairGate = 0.06, kOffsetPairMinShear = 0.7;
 
 // The Levenberg-Marquardt step of the first N parameters, (J^T J + lambda (diag J^T J + 1e-3))
 // x = -J^T r, in fixed-size matrices: no allocation per try.
@@ -835,6 +844,203 @@ bool ShowsNoStuds(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& o
   if (ctx.table_lum <= 0 || cv::countNonZero(part(own)) < kMinStudArea) return false;
   const TopTexture top = MeasureTop(ctx, part, own, box);
   return top.stud_share < kNoStuds && top.table_lum >= kLitTable * ctx.table_lum;
+}
+
+namespace {
+
+// A brick's top face in the image (centre, angle of its first side, half sides, px) and a
+// pixel centre's signed distance to the hexagon it sweeps towards the nadir's image by s (its
+// side faces seen), negative inside: FitOutline's model of a blob.
+struct TopFace {
+  cv::Point2d c;
+  double angle = 0, half_a = 0, half_b = 0;
+};
+double SweptDistance(const TopFace& f, const cv::Point2d& s, double x, double y) {
+  const double ca = std::cos(f.angle), sa = std::sin(f.angle);
+  const double dx = x - f.c.x, dy = y - f.c.y;
+  double d = -1e9;
+  for (int side = 0; side < 4; ++side) {
+    const double sign = side % 2 == 0 ? 1.0 : -1.0;
+    const bool along = side < 2;
+    const double ux = sign * (along ? ca : -sa), uy = sign * (along ? sa : ca);
+    d = std::max(
+        d, ux * dx + uy * dy - (along ? f.half_a : f.half_b) - std::max(0.0, ux * s.x + uy * s.y));
+  }
+  const double sn = std::hypot(s.x, s.y);
+  if (sn > 0.05) {
+    for (const double sign : {1.0, -1.0}) {
+      const double mx = -sign * s.y / sn, my = sign * s.x / sn;
+      const double ma = mx * ca + my * sa, mb = -mx * sa + my * ca;
+      d = std::max(d, mx * dx + my * dy - f.half_a * std::abs(ma) - f.half_b * std::abs(mb) -
+                          std::max(0.0, mx * s.x + my * s.y));
+    }
+  }
+  return d;
+}
+
+// Levenberg-Marquardt on numeric derivatives: the parameters q that minimise the mean squared
+// residual of `residual` (which fills one value per ring pixel); returns that mean.
+template <class Residual>
+double FitNumerically(std::vector<double>& q, const std::vector<double>& steps, size_t count,
+                      const Residual& residual) {
+  const size_t n = q.size();
+  std::vector<double> r(count), r_plus(count), r_minus(count), r_try(count);
+  residual(q, r);
+  auto energy = [](const std::vector<double>& v) {
+    double e = 0;
+    for (double x : v) e += x * x;
+    return e;
+  };
+  double best = energy(r), lambda = 1e-2;
+  Eigen::MatrixXd jac(count, n);
+  for (int iter = 0; iter < 10; ++iter) {
+    for (size_t j = 0; j < n; ++j) {
+      std::vector<double> qp = q, qm = q;
+      qp[j] += steps[j], qm[j] -= steps[j];
+      residual(qp, r_plus), residual(qm, r_minus);
+      for (size_t k = 0; k < count; ++k) jac(k, j) = (r_plus[k] - r_minus[k]) / (2 * steps[j]);
+    }
+    const Eigen::Map<const Eigen::VectorXd> rv(r.data(), long(count));
+    const Eigen::MatrixXd jtj = jac.transpose() * jac;
+    const Eigen::VectorXd jtr = jac.transpose() * rv;
+    bool improved = false;
+    for (int tries = 0; tries < 4 && !improved; ++tries) {
+      Eigen::MatrixXd m = jtj;
+      m.diagonal().array() += lambda * (jtj.diagonal().array() + 1e-6);
+      const Eigen::VectorXd step = m.ldlt().solve(-jtr);
+      std::vector<double> qt = q;
+      for (size_t j = 0; j < n; ++j) qt[j] += step[long(j)];
+      residual(qt, r_try);
+      const double e = energy(r_try);
+      if (e < best) {
+        best = e, q = qt, improved = true;
+        std::swap(r, r_try);
+        lambda = std::max(1e-4, 0.3 * lambda);
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  return best / double(std::max<size_t>(count, 1));
+}
+
+}  // namespace
+
+std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string& colour,
+                                      const cv::Mat& part, const cv::Rect& box, const Brick& whole,
+                                      double gain) {
+  const PerceptionConfig& cfg = *ctx.config;
+  if (!ctx.camera || !whole.has_pose || whole.size.empty() || ctx.scale->px_per_m <= 0)
+    return std::nullopt;
+  const double ppm = ctx.scale->px_per_m;
+  // The two bricks one of `whole`'s size may be: two equal members side by side across its
+  // length (split 0: a 2x4 as two 2x2) or across its width (split 1: as two 1x4).
+  struct Split {
+    const FamilyMember* piece;
+    int axis;           // 0: the pieces follow each other along the length, 1: across it
+    double pa, pb;      // a piece's half sides along the length and across it, px
+    double separation;  // between the pieces' centres, px
+  };
+  std::vector<Split> splits;
+  const double gap = kClusterGap * ppm;
+  for (const FamilyMember& f : cfg.family) {
+    for (const bool turned : {false, true}) {
+      const double fa = turned ? f.width : f.length, fb = turned ? f.length : f.width;
+      if (turned && f.length == f.width) continue;
+      auto near = [&](double x, double y) { return std::abs(x - y) <= 0.05 * y + 0.0005; };
+      if (near(2 * fa + kClusterGap, whole.length) && near(fb, whole.width))
+        splits.push_back({&f, 0, 0.5 * fa * ppm, 0.5 * fb * ppm, fa * ppm + gap});
+      if (near(fa, whole.length) && near(2 * fb + kClusterGap, whole.width))
+        splits.push_back({&f, 1, 0.5 * fa * ppm, 0.5 * fb * ppm, fb * ppm + gap});
+    }
+  }
+  if (splits.empty()) return std::nullopt;
+  // The ring of pixels along the part's outline, valued as FitOutline values them.
+  const cv::Rect own = cv::boundingRect(part);
+  const cv::Rect r = AroundPart(own, 2, part.size());
+  cv::Mat inner, outer;
+  Erode(part(r), inner, RowKernel::Rect(3, 3));
+  Dilate(part(r), outer, RowKernel::Rect(3, 3));
+  const int label = ClassLabel(cfg, colour);
+  std::vector<double> xs, ys, values;
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const uint8_t* in = inner.ptr<uint8_t>(y - r.y);
+    const uint8_t* out = outer.ptr<uint8_t>(y - r.y);
+    for (int x = r.x; x < r.x + r.width; ++x) {
+      if (!out[x - r.x] || in[x - r.x]) continue;
+      const int gx = box.x + x, gy = box.y + y;
+      const uint8_t* px = ctx.bgr.ptr<uint8_t>(gy) + 3 * gx;
+      double value = 0;
+      if (m[x]) {
+        value = ctx.core[ColourLut::Index(px[0], px[1], px[2])] ? 1.0 : kSoft;
+      } else if (OpenedAway(ctx.bgr, ctx.labels, label, gx, gy)) {
+        value = 1.0;
+      }
+      xs.push_back(gx), ys.push_back(gy), values.push_back(value);
+    }
+  }
+  const size_t count = xs.size();
+  if (count < 20) return std::nullopt;
+  // The side faces seen: the top face swept towards the nadir's image.
+  const CameraModel& cam = *ctx.camera;
+  const Eigen::Vector3d o = cam.X_BC.translation();
+  const double H = o.z() - cfg.table.z, h = TypicalHeight(cfg.family);
+  const auto nadir = cam.Project({o.x(), o.y(), cfg.table.z});
+  if (!nadir || H <= 0.05) return std::nullopt;
+  const cv::Point2d sweep(-(whole.u - nadir->x()) * h / H, -(whole.v - nadir->y()) * h / H);
+  const double angle = whole.angle_deg * M_PI / 180.0;
+  const TopFace one{{whole.u, whole.v}, angle, 0.5 * whole.length * ppm, 0.5 * whole.width * ppm};
+  auto single = [&](const std::vector<double>& q, std::vector<double>& out) {
+    const TopFace f{{q[0], q[1]}, q[2], one.half_a, one.half_b};
+    for (size_t k = 0; k < count; ++k)
+      out[k] = std::clamp(0.5 - SweptDistance(f, sweep, xs[k], ys[k]), 0.0, 1.0) - values[k];
+  };
+  std::vector<double> q1 = {whole.u, whole.v, angle};
+  {
+    std::vector<double> r0(count);
+    single(q1, r0);
+    double e0 = 0;
+    for (double x : r0) e0 += x * x;
+    if (e0 / double(count) < kOffsetPairGate) return std::nullopt;
+  }
+  const double e_one = FitNumerically(q1, {0.01, 0.01, 1e-3}, count, single);
+  double e_best = e_one, shear_best = 0;
+  const Split* best = nullptr;
+  std::vector<double> q_best;
+  for (const Split& sp : splits) {
+    auto pair = [&](const std::vector<double>& q, std::vector<double>& out) {
+      const double ca = std::cos(q[2]), sa = std::sin(q[2]);
+      const cv::Point2d a(ca, sa), b(-sa, ca);
+      const cv::Point2d split_dir = sp.axis == 0 ? a : b, seam_dir = sp.axis == 0 ? b : a;
+      const cv::Point2d d = 0.5 * sp.separation * split_dir + 0.5 * q[3] * seam_dir;
+      const TopFace f1{cv::Point2d(q[0], q[1]) - d, q[2], sp.pa, sp.pb};
+      const TopFace f2{cv::Point2d(q[0], q[1]) + d, q[2], sp.pa, sp.pb};
+      for (size_t k = 0; k < count; ++k) {
+        const double dist = std::min(SweptDistance(f1, sweep, xs[k], ys[k]),
+                                     SweptDistance(f2, sweep, xs[k], ys[k]));
+        out[k] = std::clamp(0.5 - dist, 0.0, 1.0) - values[k];
+      }
+    };
+    for (const double shear0 : {-1.5, 1.5}) {
+      std::vector<double> q = {q1[0], q1[1], q1[2], shear0};
+      const double e = FitNumerically(q, {0.01, 0.01, 1e-3, 0.01}, count, pair);
+      if (e < e_best) e_best = e, shear_best = q[3], best = &sp, q_best = q;
+    }
+  }
+  if (!best || e_best > gain * e_one || std::abs(shear_best) < kOffsetPairMinShear)
+    return std::nullopt;
+  // The cut: the line between the two, through their middle, along their seam.
+  const double ca = std::cos(q_best[2]), sa = std::sin(q_best[2]);
+  const cv::Point2d seam_dir = best->axis == 0 ? cv::Point2d(-sa, ca) : cv::Point2d(ca, sa);
+  const cv::Point2d c(q_best[0], q_best[1]);
+  const double reach = 2 * (one.half_a + one.half_b);
+  SeamCut cut;
+  cut.a = c - reach * seam_dir, cut.b = c + reach * seam_dir;
+  cut.first = cut.second = best->piece->name;
+  cut.score = e_one - e_best;
+  return cut;
 }
 
 cv::Rect TableCrop(const CameraModel& camera, const TableRegion& t,

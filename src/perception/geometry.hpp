@@ -3,9 +3,11 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "brickkit/perception.hpp"
+#include "perception/seam_cut.hpp"
 
 namespace brickkit::perception {
 
@@ -64,6 +66,19 @@ PartMatch FamilyMatchOfPart(const BlobContext& ctx, const cv::Mat& part, const c
 bool ShowsNoStuds(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& own,
                   const cv::Rect& box);
 inline constexpr const char* kNoteNoStuds = "no studs on its top: not bricks (a tool?)";
+
+// Two bricks of one family member side by side, offset along their seam, read as one brick
+// (`whole`, measured from the part): their union's outline is a rectangle with a step in two
+// opposite sides, which the outline fit of one brick leaves partly unexplained. The outline is
+// fitted as the one brick and as each pair of equal members that makes its size (two 2x2 or
+// two 1x4 for a 2x4), sharing a yaw, one offset along the seam; the pair's cut (the line
+// between them) is returned when its error is at most `gain` times the one's (kOffsetPairGain
+// for a part read whole or split) at an offset the image shows (kOffsetPairMinShear). Only
+// outlines the one brick fits worse than kOffsetPairGate are tried.
+inline constexpr double kOffsetPairGain = 0.6;
+std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string& colour,
+                                      const cv::Mat& part, const cv::Rect& box, const Brick& whole,
+                                      double gain);
 
 // Fits, measures and checks one part (CV_8U mask of box's size, in the image at box.tl());
 // appends a Brick or a Rejection to ctx.result.

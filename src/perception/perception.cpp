@@ -323,6 +323,44 @@ void ShareTheClustersYaw(std::vector<Brick>& bricks, size_t first, const CameraM
   }
 }
 
+// Reads the two sides of `cut` through `part` instead of the one brick that was read from it
+// (the last of ctx.result's bricks, with nothing rejected since): kept, noted `note`, when both
+// are the family bricks the cut makes, graspable. Whether they were.
+bool ReadCut(const perception::BlobContext& ctx, const std::string& colour, const cv::Mat& part,
+             const cv::Rect& box, const perception::SeamCut& cut, perception::PartKind kind,
+             const std::string& note, std::vector<std::vector<cv::Point>>& contours) {
+  DetectionResult& r = *ctx.result;
+  const size_t n_bricks = r.bricks.size() - 1, n_rejected = r.rejected.size();
+  // The part's pixels on either side of the cut line.
+  cv::Mat halves[2] = {cv::Mat::zeros(part.size(), CV_8U), cv::Mat::zeros(part.size(), CV_8U)};
+  const cv::Point2d d = cut.b - cut.a, normal(-d.y, d.x);
+  for (int y = 0; y < part.rows; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    for (int x = 0; x < part.cols; ++x) {
+      if (!m[x]) continue;
+      const cv::Point2d p(x + box.x - cut.a.x, y + box.y - cut.a.y);
+      halves[p.dot(normal) > 0 ? 1 : 0].at<uint8_t>(y, x) = 255;
+    }
+  }
+  FirstReading first(r, n_bricks, n_rejected);
+  for (const cv::Mat& h : halves) perception::AnalysePart(ctx, colour, h, box, kind, contours);
+  bool both = r.bricks.size() == n_bricks + 2 && r.rejected.size() == n_rejected;
+  if (both) {
+    const std::string& s0 = r.bricks[n_bricks].size;
+    const std::string& s1 = r.bricks[n_bricks + 1].size;
+    both = ((s0 == cut.first && s1 == cut.second) || (s0 == cut.second && s1 == cut.first)) &&
+           r.bricks[n_bricks].graspable && r.bricks[n_bricks + 1].graspable;
+  }
+  if (!both) {
+    first.Restore();
+    return false;
+  }
+  for (size_t i = n_bricks; i < r.bricks.size(); ++i) r.bricks[i].note = note;
+  return true;
+}
+
+constexpr double kOffsetPairFittedGain = 0.5;
+
 // Replaces what AnalysePart added for the part (from n_bricks, n_rejected on; nothing when it
 // is called before AnalysePart) by the bricks of a fitted cluster, when every one of them is
 // measured as a graspable brick of the family.
@@ -373,6 +411,16 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
     Brick& b = r.bricks.back();
     all_bricks = b.graspable && !b.size.empty();
     b.note = "fitted cluster";
+    // A fitted brick may be two offset along their seam, as a part read as one brick may. Its
+    // edge along the cluster's other bricks is where the fit's pixel owner drew it, which two
+    // offset fit more easily: the two must fit twice as well (clutter 19020: a 2x4 fitted beside
+    // a 1x4 was explained 0.53 as well by two 1x4 offset 1.3 px).
+    if (all_bricks) {
+      if (const std::optional<perception::SeamCut> pair =
+              perception::FindOffsetPair(ctx, colour, f.mask, box, b, kOffsetPairFittedGain))
+        ReadCut(ctx, colour, f.mask, box, *pair, perception::PartKind::kFitted, "fitted cluster",
+                contours);
+    }
   }
   if (!all_bricks || r.rejected.size() != n_rejected) {
     first.Restore();
@@ -398,37 +446,15 @@ void CutAtFamilySeam(const perception::BlobContext& ctx, const std::string& colo
                      std::vector<std::vector<cv::Point>>& contours) {
   DetectionResult& r = *ctx.result;
   if (r.bricks.size() != n_bricks + 1 || r.rejected.size() != n_rejected) return;
-  const Brick& whole = r.bricks.back();
+  const Brick whole = r.bricks.back();
   if (!whole.graspable || whole.size.empty()) return;
-  const std::optional<perception::SeamCut> cut =
-      perception::FindFamilySeam(ctx.bgr, whole, ctx.scale->px_per_m, ctx.config->family);
-  if (!cut) return;
-  // The part's pixels on either side of the cut line.
-  cv::Mat halves[2] = {cv::Mat::zeros(part.size(), CV_8U), cv::Mat::zeros(part.size(), CV_8U)};
-  const cv::Point2d d = cut->b - cut->a, normal(-d.y, d.x);
-  for (int y = 0; y < part.rows; ++y) {
-    const uint8_t* m = part.ptr<uint8_t>(y);
-    for (int x = 0; x < part.cols; ++x) {
-      if (!m[x]) continue;
-      const cv::Point2d p(x + box.x - cut->a.x, y + box.y - cut->a.y);
-      halves[p.dot(normal) > 0 ? 1 : 0].at<uint8_t>(y, x) = 255;
-    }
+  if (const std::optional<perception::SeamCut> cut =
+          perception::FindFamilySeam(ctx.bgr, whole, ctx.scale->px_per_m, ctx.config->family)) {
+    ReadCut(ctx, colour, part, box, *cut, perception::PartKind::kSplit, "seam", contours);
+  } else if (const std::optional<perception::SeamCut> pair = perception::FindOffsetPair(
+                 ctx, colour, part, box, whole, perception::kOffsetPairGain)) {
+    ReadCut(ctx, colour, part, box, *pair, perception::PartKind::kSplit, "offset pair", contours);
   }
-  FirstReading first(r, n_bricks, n_rejected);
-  for (const cv::Mat& h : halves)
-    perception::AnalysePart(ctx, colour, h, box, perception::PartKind::kSplit, contours);
-  bool both = r.bricks.size() == n_bricks + 2 && r.rejected.size() == n_rejected;
-  if (both) {
-    const std::string& s0 = r.bricks[n_bricks].size;
-    const std::string& s1 = r.bricks[n_bricks + 1].size;
-    both = ((s0 == cut->first && s1 == cut->second) || (s0 == cut->second && s1 == cut->first)) &&
-           r.bricks[n_bricks].graspable && r.bricks[n_bricks + 1].graspable;
-  }
-  if (!both) {
-    first.Restore();
-    return;
-  }
-  for (size_t i = n_bricks; i < r.bricks.size(); ++i) r.bricks[i].note = "seam";
 }
 
 // Whether what AnalysePart (and a cluster refit) made of a part, from n_bricks, n_rejected on,

@@ -823,6 +823,17 @@ TEST(SimFrames, TwoBricksOffsetAlongTheirSeamAreReadAsTwo) {
   ExpectBricksFound(19016, "blue", {6, 7});
 }
 
+// Two equal bricks side by side, offset along their seam by a pixel or two, read as one 2x4:
+// the whole-pixel cluster fit does not tell them from it, and their outline is fitted as the
+// 2x4 and as the pair at sub-pixel offsets (FindOffsetPair). Clutter 20031's red 2x2, 2.0 mm
+// apart along the seam (1.3 px); 28074's red 1x4, 3.8 mm; 30009's blue 1x4, 3.7 mm, beside a
+// 2x2 (a fitted cluster of a 2x4 and the 2x2). Each is found, of its size and at its place.
+TEST(SimFrames, TwoBricksOffsetByAPixelAlongTheirSeamAreReadAsTwo) {
+  ExpectBricksFound(20031, "red", {0, 1});
+  ExpectBricksFound(28074, "red", {1, 3});
+  ExpectBricksFound(30009, "blue", {4, 5, 6});
+}
+
 // Clusters with a 1x4, whose image is a pixel or two wider than the 5 px it is searched as,
 // fitted once more with the narrow bricks a pixel wider: clutter 21003's blue 2x3, 1x4 and
 // 2x2 end to end, 25008's two blue 1x4 end to end beside a 2x4 (read as the 2x4 and a 60 x 8
