@@ -440,7 +440,8 @@ void RefitAsCluster(const perception::BlobContext& ctx, const std::string& colou
 // and 2204/26 -> 2231/22; at one 2225/28 -> 2229/28 and 2218/26 -> 2221/26 (there a pixel
 // does not resolve the gap, and few seams pass); the lighting frames' false detections
 // 17/2 -> 19/4 at four, 21/1 -> 21/2 at one. Unseen clutter 24000-24079 at four: 729/14 ->
-// 743/13 from colour.
+// 743/13 from colour. With no such seam, its outline may show two bricks side by side, offset
+// along theirs (FindOffsetPair): those are read instead on the same terms.
 void CutAtFamilySeam(const perception::BlobContext& ctx, const std::string& colour,
                      const cv::Mat& part, const cv::Rect& box, size_t n_bricks, size_t n_rejected,
                      std::vector<std::vector<cv::Point>>& contours) {
