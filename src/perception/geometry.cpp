@@ -6,6 +6,7 @@
 #include "perception/small_morph.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -848,63 +849,73 @@ bool ShowsNoStuds(const BlobContext& ctx, const cv::Mat& part, const cv::Rect& o
 
 namespace {
 
-// A brick's top face in the image (centre, angle of its first side, half sides, px) and a
-// pixel centre's signed distance to the hexagon it sweeps towards the nadir's image by s (its
-// side faces seen), negative inside: FitOutline's model of a blob.
+// A brick's top face in the image (centre, angle of its first side, half sides, px), and the
+// half-planes of the hexagon it sweeps towards the nadir's image by s (its side faces seen):
+// a pixel centre's signed distance to the hexagon is the largest of n.x - off over them,
+// negative inside. FitOutline's model of a blob.
 struct TopFace {
   cv::Point2d c;
   double angle = 0, half_a = 0, half_b = 0;
 };
-double SweptDistance(const TopFace& f, const cv::Point2d& s, double x, double y) {
-  const double ca = std::cos(f.angle), sa = std::sin(f.angle);
-  const double dx = x - f.c.x, dy = y - f.c.y;
-  double d = -1e9;
-  for (int side = 0; side < 4; ++side) {
-    const double sign = side % 2 == 0 ? 1.0 : -1.0;
-    const bool along = side < 2;
-    const double ux = sign * (along ? ca : -sa), uy = sign * (along ? sa : ca);
-    d = std::max(
-        d, ux * dx + uy * dy - (along ? f.half_a : f.half_b) - std::max(0.0, ux * s.x + uy * s.y));
-  }
-  const double sn = std::hypot(s.x, s.y);
-  if (sn > 0.05) {
-    for (const double sign : {1.0, -1.0}) {
-      const double mx = -sign * s.y / sn, my = sign * s.x / sn;
-      const double ma = mx * ca + my * sa, mb = -mx * sa + my * ca;
-      d = std::max(d, mx * dx + my * dy - f.half_a * std::abs(ma) - f.half_b * std::abs(mb) -
-                          std::max(0.0, mx * s.x + my * s.y));
+struct SweptPlanes {
+  double nx[6], ny[6], off[6];
+  int n = 0;
+  SweptPlanes(const TopFace& f, const cv::Point2d& s) {
+    const double ca = std::cos(f.angle), sa = std::sin(f.angle);
+    auto add = [&](double ux, double uy, double reach) {
+      nx[n] = ux, ny[n] = uy, off[n] = ux * f.c.x + uy * f.c.y + reach, ++n;
+    };
+    for (int side = 0; side < 4; ++side) {
+      const double sign = side % 2 == 0 ? 1.0 : -1.0;
+      const bool along = side < 2;
+      const double ux = sign * (along ? ca : -sa), uy = sign * (along ? sa : ca);
+      add(ux, uy, (along ? f.half_a : f.half_b) + std::max(0.0, ux * s.x + uy * s.y));
+    }
+    const double sn = std::hypot(s.x, s.y);
+    if (sn > 0.05) {
+      for (const double sign : {1.0, -1.0}) {
+        const double mx = -sign * s.y / sn, my = sign * s.x / sn;
+        const double ma = mx * ca + my * sa, mb = -mx * sa + my * ca;
+        add(mx, my,
+            f.half_a * std::abs(ma) + f.half_b * std::abs(mb) + std::max(0.0, mx * s.x + my * s.y));
+      }
     }
   }
-  return d;
-}
+  double Distance(double x, double y) const {
+    double d = -1e9;
+    for (int i = 0; i < n; ++i) d = std::max(d, nx[i] * x + ny[i] * y - off[i]);
+    return d;
+  }
+};
 
-// Levenberg-Marquardt on numeric derivatives: the parameters q that minimise the mean squared
-// residual of `residual` (which fills one value per ring pixel); returns that mean.
+// Levenberg-Marquardt on forward-difference derivatives: the parameters q that minimise the
+// mean squared residual of `residual` (which fills one value per ring pixel), from q, in at
+// most `iterations` steps; returns that mean.
 template <class Residual>
 double FitNumerically(std::vector<double>& q, const std::vector<double>& steps, size_t count,
-                      const Residual& residual) {
+                      int iterations, const Residual& residual) {
   const size_t n = q.size();
-  std::vector<double> r(count), r_plus(count), r_minus(count), r_try(count);
-  residual(q, r);
+  std::vector<double> r(count), r_step(count), r_try(count);
   auto energy = [](const std::vector<double>& v) {
     double e = 0;
     for (double x : v) e += x * x;
     return e;
   };
+  residual(q, r);
   double best = energy(r), lambda = 1e-2;
   Eigen::MatrixXd jac(count, n);
-  for (int iter = 0; iter < 10; ++iter) {
+  for (int iter = 0; iter < iterations; ++iter) {
     for (size_t j = 0; j < n; ++j) {
-      std::vector<double> qp = q, qm = q;
-      qp[j] += steps[j], qm[j] -= steps[j];
-      residual(qp, r_plus), residual(qm, r_minus);
-      for (size_t k = 0; k < count; ++k) jac(k, j) = (r_plus[k] - r_minus[k]) / (2 * steps[j]);
+      std::vector<double> qs = q;
+      qs[j] += steps[j];
+      residual(qs, r_step);
+      for (size_t k = 0; k < count; ++k) jac(long(k), long(j)) = (r_step[k] - r[k]) / steps[j];
     }
     const Eigen::Map<const Eigen::VectorXd> rv(r.data(), long(count));
     const Eigen::MatrixXd jtj = jac.transpose() * jac;
     const Eigen::VectorXd jtr = jac.transpose() * rv;
     bool improved = false;
-    for (int tries = 0; tries < 4 && !improved; ++tries) {
+    for (int tries = 0; tries < 3 && !improved; ++tries) {
       Eigen::MatrixXd m = jtj;
       m.diagonal().array() += lambda * (jtj.diagonal().array() + 1e-6);
       const Eigen::VectorXd step = m.ldlt().solve(-jtr);
@@ -992,20 +1003,21 @@ std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string&
   const cv::Point2d sweep(-(whole.u - nadir->x()) * h / H, -(whole.v - nadir->y()) * h / H);
   const double angle = whole.angle_deg * M_PI / 180.0;
   const TopFace one{{whole.u, whole.v}, angle, 0.5 * whole.length * ppm, 0.5 * whole.width * ppm};
-  auto single = [&](const std::vector<double>& q, std::vector<double>& out) {
-    const TopFace f{{q[0], q[1]}, q[2], one.half_a, one.half_b};
+  auto single = [&](const std::array<double, 3>& q, std::vector<double>& out) {
+    const SweptPlanes f(TopFace{{q[0], q[1]}, q[2], one.half_a, one.half_b}, sweep);
     for (size_t k = 0; k < count; ++k)
-      out[k] = std::clamp(0.5 - SweptDistance(f, sweep, xs[k], ys[k]), 0.0, 1.0) - values[k];
+      out[k] = std::clamp(0.5 - f.Distance(xs[k], ys[k]), 0.0, 1.0) - values[k];
   };
-  std::vector<double> q1 = {whole.u, whole.v, angle};
+  // The one brick's error where its outline fit put it (FitOutline: the same model, the same
+  // ring).
+  double e_one = 0;
   {
     std::vector<double> r0(count);
-    single(q1, r0);
-    double e0 = 0;
-    for (double x : r0) e0 += x * x;
-    if (e0 / double(count) < kOffsetPairGate) return std::nullopt;
+    single({whole.u, whole.v, angle}, r0);
+    for (double x : r0) e_one += x * x;
+    e_one /= double(count);
+    if (e_one < kOffsetPairGate) return std::nullopt;
   }
-  const double e_one = FitNumerically(q1, {0.01, 0.01, 1e-3}, count, single);
   double e_best = e_one, shear_best = 0;
   const Split* best = nullptr;
   std::vector<double> q_best;
@@ -1015,19 +1027,24 @@ std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string&
       const cv::Point2d a(ca, sa), b(-sa, ca);
       const cv::Point2d split_dir = sp.axis == 0 ? a : b, seam_dir = sp.axis == 0 ? b : a;
       const cv::Point2d d = 0.5 * sp.separation * split_dir + 0.5 * q[3] * seam_dir;
-      const TopFace f1{cv::Point2d(q[0], q[1]) - d, q[2], sp.pa, sp.pb};
-      const TopFace f2{cv::Point2d(q[0], q[1]) + d, q[2], sp.pa, sp.pb};
+      const SweptPlanes f1(TopFace{cv::Point2d(q[0], q[1]) - d, q[2], sp.pa, sp.pb}, sweep);
+      const SweptPlanes f2(TopFace{cv::Point2d(q[0], q[1]) + d, q[2], sp.pa, sp.pb}, sweep);
       for (size_t k = 0; k < count; ++k) {
-        const double dist = std::min(SweptDistance(f1, sweep, xs[k], ys[k]),
-                                     SweptDistance(f2, sweep, xs[k], ys[k]));
+        const double dist = std::min(f1.Distance(xs[k], ys[k]), f2.Distance(xs[k], ys[k]));
         out[k] = std::clamp(0.5 - dist, 0.0, 1.0) - values[k];
       }
     };
-    for (const double shear0 : {-1.5, 1.5}) {
-      std::vector<double> q = {q1[0], q1[1], q1[2], shear0};
-      const double e = FitNumerically(q, {0.01, 0.01, 1e-3, 0.01}, count, pair);
-      if (e < e_best) e_best = e, shear_best = q[3], best = &sp, q_best = q;
+    // From the offset either way that fits better.
+    std::vector<double> q = {whole.u, whole.v, angle, -1.5}, r_start(count);
+    double e_start[2] = {0, 0};
+    for (int side = 0; side < 2; ++side) {
+      q[3] = side ? 1.5 : -1.5;
+      pair(q, r_start);
+      for (double x : r_start) e_start[side] += x * x;
     }
+    q[3] = e_start[1] < e_start[0] ? 1.5 : -1.5;
+    const double e = FitNumerically(q, {0.02, 0.02, 2e-3, 0.02}, count, 6, pair);
+    if (e < e_best) e_best = e, shear_best = q[3], best = &sp, q_best = q;
   }
   if (!best || e_best > gain * e_one || std::abs(shear_best) < kOffsetPairMinShear)
     return std::nullopt;
