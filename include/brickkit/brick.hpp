@@ -23,7 +23,10 @@ struct Brick {
   double angle_deg = 0;                // direction of the long side in the image, [0, 180)
   std::array<Eigen::Vector2d, 4> corners_px{};  // fitted rectangle, pixels
 
-  double score = 0;       // confidence in [0, 1]
+  double score = 0;  // confidence in [0, 1]
+  // Mean squared error of the outline fit's predicted pixel coverage along the blob's edge
+  // (0: every edge pixel as the fitted rectangle predicts); -1 when no outline was fitted.
+  double outline_error = -1;
   bool graspable = true;  // false for connected shapes with no graspable sub-rectangle
   std::string note;       // how it was found ("split", "l-shape", ...); empty for plain bricks
 

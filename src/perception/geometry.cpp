@@ -379,10 +379,12 @@ int ClassLabel(const PerceptionConfig& cfg, const std::string& colour) {
 // and edge lines measure a small brick's axis with a bias from the side faces and corners; the fit
 // models both (lighting yaw p95 3.48 -> 1.95 deg, seeds 100-139; 33 us a brick on the bench).
 // labels: the colour table's classes; label: the part's class (1-based; see OpenedAway).
+// *ring_error: the fit's mean squared coverage error over the ring (-1: too few pixels to fit).
 cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::Mat& bgr,
                            const cv::Rect& box, const uint8_t* core, const uint8_t* labels,
                            int label, const cv::Point2f& part_origin, const cv::RotatedRect& start,
-                           const cv::Point2f& sweep, const std::vector<cv::Size2f>& sides_px) {
+                           const cv::Point2f& sweep, const std::vector<cv::Size2f>& sides_px,
+                           double* ring_error) {
   // Only pixels near the outline can change their predicted coverage as the fit moves from a
   // start as close as SoftRect's: the ring 1 px either side of the part's edge. Against 2 px
   // either side, on the kept frames 16000-21039: clutter matched 2217 -> 2218 (colour) and
@@ -411,6 +413,7 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
     }
   }
   const size_t count = ring_x.size();
+  *ring_error = -1;
   if (count < 12) return start;
   // The parameters: centre (px, in the part), angle (rad), half sides (px).
   double p[5] = {start.center.x - part_origin.x, start.center.y - part_origin.y,
@@ -585,6 +588,7 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
     solve(true);
     if (!sides_px.empty() && snap_to_member(0.15)) solve(false);
   }
+  *ring_error = residuals(p, res, nullptr) / double(count);
   // Back to the blob's rectangle (top face and side faces) as the caller measures it.
   const double ca = std::cos(p[2]), sa = std::sin(p[2]);
   const double w = 2 * p[3] + std::abs(sx * ca + sy * sa);
@@ -942,7 +946,8 @@ std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string&
                                       const cv::Mat& part, const cv::Rect& box, const Brick& whole,
                                       double gain) {
   const PerceptionConfig& cfg = *ctx.config;
-  if (!ctx.camera || !whole.has_pose || whole.size.empty() || ctx.scale->px_per_m <= 0)
+  if (!ctx.camera || !whole.has_pose || whole.size.empty() || ctx.scale->px_per_m <= 0 ||
+      whole.outline_error < kOffsetPairGate)
     return std::nullopt;
   const double ppm = ctx.scale->px_per_m;
   // The two bricks one of `whole`'s size may be: two equal members side by side across its
@@ -1173,6 +1178,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   const double fill = kind == PartKind::kFitted
                           ? std::max(cfg.min_fill, std::min(1.0, area / std::max(rect_area, 1.0)))
                           : std::min(1.0, area / std::max(rect_area, 1.0));
+  double outline_error = -1;
   if (fill >= cfg.min_fill && kind != PartKind::kConnected) {
     rect = SoftRect(part, own, ctx.bgr, box, ctx.opponent, ctx.labels, rect);
     // The moments' axis and the long edges' lines err independently (the edges by their
@@ -1196,7 +1202,8 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
           sides_px.emplace_back(float(m.length * ctx.scale->px_per_m),
                                 float(m.width * ctx.scale->px_per_m));
         rect = FitOutline(part, own, ctx.bgr, box, ctx.core, ctx.labels, ClassLabel(cfg, colour),
-                          cv::Point2f(float(box.x), float(box.y)), rect, sweep, sides_px);
+                          cv::Point2f(float(box.x), float(box.y)), rect, sweep, sides_px,
+                          &outline_error);
       }
     }
   }
@@ -1229,6 +1236,7 @@ void AnalysePart(const BlobContext& ctx, const std::string& colour, const cv::Ma
   brick.colour = colour;
   brick.graspable = graspable;
   brick.note = note;
+  brick.outline_error = outline_error;
   cv::Point2f corners[4];
   rect.points(corners);
   // The long side's direction in the image.
