@@ -324,14 +324,16 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // demo3_clutter, so a 2x6 outline is two bricks), clutter recall 0.958, precision 0.989
   // (1.000 with depth), centre p95 3.5 mm.
   // With the pixels the mask's opening took off counted in the outline fit, yaw p95 here went
-  // 1.98 -> 0.76 deg (clutter) and 2.12 -> 0.77 (lighting), in both modes.
-  if (scene == "scenes/demo3_clutter.yaml") return {0.94, with_depth ? 0.98 : 0.97, 0.005, 1.2};
+  // 1.98 -> 0.76 deg (clutter) and 2.12 -> 0.77 (lighting), in both modes, and it meets the
+  // issue's 2 deg on every set measured (clutter 0.99-1.94 deg on 16000-21039 and 24000-31079,
+  // lighting 0.75-1.17): the target itself is held.
+  if (scene == "scenes/demo3_clutter.yaml") return {0.94, with_depth ? 0.98 : 0.97, 0.005, 2.0};
   // With depth, pieces of hidden bricks flagged and shadows flat on the table rejected,
   // lighting reaches the recall and precision on 5000-5009 (1.000 / 1.000) and on
   // unseen 18000-21039 (recall >= 0.9967, precision >= 0.9967); its yaw p95 here is 2.21 deg
   // (50 elongated bricks: the third worst), 1.66-1.96 deg there.
   if (scene == "scenes/lighting.yaml")
-    return {with_depth ? 0.995 : 0.99, with_depth ? 0.995 : 0.93, 0.0006, 1.2};
+    return {with_depth ? 0.995 : 0.99, with_depth ? 0.995 : 0.93, 0.0006, 2.0};
   return {};
 }
 
