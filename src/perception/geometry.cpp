@@ -369,6 +369,39 @@ int ClassLabel(const PerceptionConfig& cfg, const std::string& colour) {
   return 0;
 }
 
+// The pixels 1 px either side of a part's edge (own: its bounding box in the patch), in the
+// part's frame, as arrays (so that loops over them vectorise), each valued as the outline fit
+// weighs it: 1 for a part pixel in its class's core, kSoft for one short of it, 1 for one the
+// mask's opening took off (OpenedAway), 0 for the rest.
+struct OutlineRing {
+  std::vector<float> x, y, value;
+};
+OutlineRing RingOf(const cv::Mat& part, const cv::Rect& own, const cv::Mat& bgr,
+                   const cv::Rect& box, const uint8_t* core, const uint8_t* labels, int label) {
+  const cv::Rect r = AroundPart(own, 2, part.size());
+  cv::Mat inner, outer;
+  Erode(part(r), inner, RowKernel::Rect(3, 3));
+  Dilate(part(r), outer, RowKernel::Rect(3, 3));
+  OutlineRing ring;
+  for (int y = r.y; y < r.y + r.height; ++y) {
+    const uint8_t* m = part.ptr<uint8_t>(y);
+    const uint8_t* in = inner.ptr<uint8_t>(y - r.y);
+    const uint8_t* out = outer.ptr<uint8_t>(y - r.y);
+    const uint8_t* px = bgr.ptr<uint8_t>(box.y + y) + 3 * (box.x + r.x);
+    for (int x = r.x; x < r.x + r.width; ++x, px += 3) {
+      if (!out[x - r.x] || in[x - r.x]) continue;
+      float value = 0;
+      if (m[x]) {
+        value = (!kSoft || core[ColourLut::Index(px[0], px[1], px[2])]) ? 1.0f : kSoft;
+      } else if (OpenedAway(bgr, labels, label, box.x + x, box.y + y)) {
+        value = 1.0f;
+      }
+      ring.x.push_back(float(x)), ring.y.push_back(float(y)), ring.value.push_back(value);
+    }
+  }
+  return ring;
+}
+
 // Refines a brick's rectangle (image pixels; part's pixels at part_origin in bgr) by fitting
 // its outline to the part. The blob is the top face and the side faces turned to the camera:
 // the top face swept towards the nadir's image by sweep (px), a hexagon. A pixel's predicted
@@ -390,28 +423,8 @@ cv::RotatedRect FitOutline(const cv::Mat& part, const cv::Rect& own, const cv::M
   // either side, on the kept frames 16000-21039: clutter matched 2217 -> 2218 (colour) and
   // 2210 -> 2212 (depth), false 33 -> 32 and 31 -> 30, the mean yaw p95 2.30 -> 2.22 and
   // 2.29 -> 2.19 deg; lighting's 1.79 -> 1.75 deg; Detect 5% fewer instructions.
-  const cv::Rect r = AroundPart(own, 2, part.size());
-  cv::Mat inner, outer;
-  Erode(part(r), inner, RowKernel::Rect(3, 3));
-  Dilate(part(r), outer, RowKernel::Rect(3, 3));
-  // Its pixels as arrays (positions and values), so that the loops over them vectorise.
-  std::vector<float> ring_x, ring_y, ring_value;
-  for (int y = r.y; y < r.y + r.height; ++y) {
-    const uint8_t* m = part.ptr<uint8_t>(y);
-    const uint8_t* in = inner.ptr<uint8_t>(y - r.y);
-    const uint8_t* out = outer.ptr<uint8_t>(y - r.y);
-    const uint8_t* px = bgr.ptr<uint8_t>(box.y + y) + 3 * (box.x + r.x);
-    for (int x = r.x; x < r.x + r.width; ++x, px += 3) {
-      if (!out[x - r.x] || in[x - r.x]) continue;
-      float value = 0;
-      if (m[x]) {
-        value = (!kSoft || core[ColourLut::Index(px[0], px[1], px[2])]) ? 1.0f : kSoft;
-      } else if (OpenedAway(bgr, labels, label, box.x + x, box.y + y)) {
-        value = 1.0f;
-      }
-      ring_x.push_back(float(x)), ring_y.push_back(float(y)), ring_value.push_back(value);
-    }
-  }
+  const OutlineRing ring = RingOf(part, own, bgr, box, core, labels, label);
+  const std::vector<float>&ring_x = ring.x, &ring_y = ring.y, &ring_value = ring.value;
   const size_t count = ring_x.size();
   *ring_error = -1;
   if (count < 12) return start;
@@ -972,31 +985,14 @@ std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string&
     }
   }
   if (splits.empty()) return std::nullopt;
-  // The ring of pixels along the part's outline, valued as FitOutline values them.
-  const cv::Rect own = cv::boundingRect(part);
-  const cv::Rect r = AroundPart(own, 2, part.size());
-  cv::Mat inner, outer;
-  Erode(part(r), inner, RowKernel::Rect(3, 3));
-  Dilate(part(r), outer, RowKernel::Rect(3, 3));
-  const int label = ClassLabel(cfg, colour);
-  std::vector<double> xs, ys, values;
-  for (int y = r.y; y < r.y + r.height; ++y) {
-    const uint8_t* m = part.ptr<uint8_t>(y);
-    const uint8_t* in = inner.ptr<uint8_t>(y - r.y);
-    const uint8_t* out = outer.ptr<uint8_t>(y - r.y);
-    for (int x = r.x; x < r.x + r.width; ++x) {
-      if (!out[x - r.x] || in[x - r.x]) continue;
-      const int gx = box.x + x, gy = box.y + y;
-      const uint8_t* px = ctx.bgr.ptr<uint8_t>(gy) + 3 * gx;
-      double value = 0;
-      if (m[x]) {
-        value = ctx.core[ColourLut::Index(px[0], px[1], px[2])] ? 1.0 : kSoft;
-      } else if (OpenedAway(ctx.bgr, ctx.labels, label, gx, gy)) {
-        value = 1.0;
-      }
-      xs.push_back(gx), ys.push_back(gy), values.push_back(value);
-    }
-  }
+  // The ring of pixels along the part's outline, valued as FitOutline values them, in the
+  // image.
+  const OutlineRing ring = RingOf(part, cv::boundingRect(part), ctx.bgr, box, ctx.core, ctx.labels,
+                                  ClassLabel(cfg, colour));
+  std::vector<double> xs(ring.x.begin(), ring.x.end()), ys(ring.y.begin(), ring.y.end());
+  for (double& x : xs) x += box.x;
+  for (double& y : ys) y += box.y;
+  const std::vector<float>& values = ring.value;
   const size_t count = xs.size();
   if (count < 20) return std::nullopt;
   // The side faces seen: the top face swept towards the nadir's image.
