@@ -325,7 +325,7 @@ Floor FloorFor(const std::string& scene, bool with_depth) {
   // (1.000 with depth), centre p95 3.5 mm.
   // With the pixels the mask's opening took off counted in the outline fit, yaw p95 here went
   // 1.98 -> 0.76 deg (clutter) and 2.12 -> 0.77 (lighting), in both modes, and it meets the
-  // issue's 2 deg on every set measured (clutter 0.99-1.94 deg on 16000-21039 and 24000-31079,
+  // issue's 2 deg on every set measured (clutter 0.94-1.94 deg on 16000-21039 and 24000-31079,
   // lighting 0.75-1.17): the target itself is held.
   if (scene == "scenes/demo3_clutter.yaml") return {0.94, with_depth ? 0.98 : 0.97, 0.005, 2.0};
   // With depth, pieces of hidden bricks flagged and shadows flat on the table rejected,
