@@ -477,7 +477,7 @@ TEST(SimAccuracy, RecallPrecisionAndPoseOnUnseenSeeds) {
       EXPECT_LE(Percentile(t->centre_err_clear_m, 0.95), 0.002) << scene << ", " << mode;
       // And the centre target holds on every brick but those in line with another: on the kept
       // clutter frames 16000-21039 and 24000-30079 the others' centre p95 was 0.49-0.68 mm in
-      // both modes, against 0.57-4.09 mm for all.
+      // both modes, against 0.56-4.09 mm for all.
       EXPECT_LE(Percentile(t->centre_err_not_in_line_m, 0.95), 0.002) << scene << ", " << mode;
     }
   }
