@@ -1229,14 +1229,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
 
       // Plan: TCP 1 mm above the top face, fingers across the brick.
       phase_start = Clock::now();
-      Eigen::Vector2d slot = BinSlot(cell_, slots_used);
-      // A brick taken at one half, off its centre along its length (which lies along x in the
-      // bin), reaches that much more than half its length one way from the TCP: it is let go
-      // that much nearer the bin's middle along x, so that its far end clears the wall
-      // (regression 27082, lighting 26022: a 2x6 held 13 mm off its centre over a slot 4 cm
-      // from a wall was not in the bin after).
-      const double off_centre = (target->at - xy).norm();
-      slot.x() += std::clamp(cell_.bin_centre.x() - slot.x(), -off_centre, off_centre);
+      const Eigen::Vector2d slot = BinSlot(cell_, slots_used);
       motion.bin_B = Eigen::Vector3d(slot.x(), slot.y(), 0);
       const Eigen::Vector3d grasp(target->at.x(), target->at.y(), b.centre_B.z() + 0.001);
       pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
