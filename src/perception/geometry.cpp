@@ -1057,7 +1057,6 @@ std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string&
   SeamCut cut;
   cut.a = c - reach * seam_dir, cut.b = c + reach * seam_dir;
   cut.first = cut.second = best->piece->name;
-  cut.score = e_one - e_best;
   return cut;
 }
 

@@ -67,7 +67,7 @@ std::optional<std::pair<int, int>> StudsOf(const std::string& name);
 struct SeamCut {
   cv::Point2d a, b;           // the line's ends, beyond the top's sides
   std::string first, second;  // the pieces' family names
-  double score = 0;           // SeamScore of the cut
+  double score = 0;           // SeamScore of the cut (0 from FindOffsetPair)
 };
 
 // The stud-gap line across brick b's length (b.size a family member named by its studs, two
