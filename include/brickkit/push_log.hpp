@@ -57,8 +57,9 @@ class PushLog {
   // Whether brick `b`, which two touching bricks of `stock` could make (MayBeAPair), is to be
   // probed: true, push one half along; false, push one end across; nullopt, not (again).
   // *push_yaw: the axis to push by (a square blob is pushed along one axis, then the other).
-  // *known_pair: set when a push here showed this blob to be two bricks, it looks whole again
-  // and has been pushed twice: it is not to be picked as one.
+  // *known_pair: set when this blob has been pushed twice, and a push of it as this size came
+  // apart or was never seen whole after (never seen to hold together): it is not to be picked
+  // as one.
   std::optional<bool> PairProbe(const Brick& b, const std::vector<std::string>& stock,
                                 double* push_yaw, bool* known_pair) const;
 

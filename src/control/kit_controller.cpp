@@ -1195,8 +1195,9 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       if (known_pair) {
         const Eigen::Vector2d xy = target->brick.centre_B.head<2>();
         report.warnings.push_back("the " + target->brick.colour + " " + target->brick.size +
-                                  " came apart when pushed and looks whole again: two bricks, "
-                                  "not picked as one");
+                                  " was pushed twice and not seen to hold together (it came "
+                                  "apart, or was not seen whole after): two bricks, not "
+                                  "picked as one");
         given_up.push_back(xy);
         continue;
       }

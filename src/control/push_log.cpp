@@ -36,21 +36,33 @@ void PushLog::Judge(const DetectionResult& seen) {
   // 19085). Came apart: none of its size, but two bricks of its colour there with a gap between
   // (pieces of one brick that perception tiles touch: a 2x3 moved whole and read as a 2x2 and
   // a 1x2).
-  constexpr double kApart = 0.003;  // m
+  // One piece of a pair may slide on past where the push should have left it, by up to 2 cm
+  // (regression 13106); its partner is looked for that much farther out (regression 27024:
+  // two 2x2 end to end read as a 2x4 came apart, the far one 4.3 cm from where the push went,
+  // the push was never judged, and a later push shoved them together again and they were
+  // kitted as one 2x4).
+  constexpr double kApart = 0.003;     // m
+  constexpr double kSlidesOn = 0.02;  // m
+  auto within = [&](size_t i, const Brick& b, double r) {
+    const Eigen::Vector2d xy = b.centre_B.head<2>();
+    return (pushes_[i].at - xy).norm() < r || (pushes_[i].to - xy).norm() < r;
+  };
   for (size_t i = 0; i < pushes_.size(); ++i) {
     Push& p = pushes_[i];
     if (p.held >= 0) continue;
-    std::vector<const Brick*> near;
+    std::vector<const Brick*> near, around;  // within kSameBlob; within kSameBlob + kSlidesOn
     bool same_size = false;
     for (const Brick& b : seen.bricks) {
-      if (!b.has_pose || b.colour != p.colour || !PushedHere(i, b.centre_B.head<2>())) continue;
+      if (!b.has_pose || b.colour != p.colour || !within(i, b, kSameBlob + kSlidesOn)) continue;
+      around.push_back(&b);
+      if (!PushedHere(i, b.centre_B.head<2>())) continue;
       near.push_back(&b);
       same_size = same_size || b.size == p.size;
     }
     bool apart = false;
-    for (size_t a = 0; a < near.size(); ++a)
-      for (size_t b = a + 1; b < near.size(); ++b)
-        apart = apart || GapBetween(*near[a], *near[b]) >= kApart;
+    for (const Brick* a : near)
+      for (const Brick* b : around)
+        apart = apart || (a != b && GapBetween(*a, *b) >= kApart);
     if (same_size) {
       p.held = 1;
     } else if (apart) {
@@ -108,16 +120,20 @@ std::optional<bool> PushLog::PairProbe(const Brick& b, const std::vector<std::st
   // bricks pushed back together (regression 17119: a 2x3 came apart into a 1x2 and a 2x2, the
   // 2x2's probe shoved it back against the 1x2, and the "2x3" was picked, both bricks with it):
   // probed again, and after two pushes not picked as one.
+  // A push of this size here that was never judged (what was seen after it was neither one
+  // of its size where it should be nor two bricks apart) vouches for nothing: after two
+  // pushes, such a blob is not picked as one either (regression 27024).
   const Eigen::Vector2d xy = b.centre_B.head<2>();
-  bool came_apart = false;
+  bool came_apart = false, unjudged = false;
   for (const Push& p : pushes_)
     if (((p.at - xy).norm() < 0.045 || (p.to - xy).norm() < 0.045) && p.size == b.size &&
         p.colour == b.colour) {
-      if (p.held != 0) return std::nullopt;
-      came_apart = true;
+      if (p.held == 1) return std::nullopt;
+      came_apart = came_apart || p.held == 0;
+      unjudged = unjudged || p.held < 0;
     }
   if (TimesPushed(xy) < 2) return pair;
-  *known_pair = came_apart;
+  *known_pair = came_apart || unjudged;
   return std::nullopt;
 }
 

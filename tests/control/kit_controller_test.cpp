@@ -544,7 +544,7 @@ TEST(Kitting, AKittedBrickTakenOutOfTheBinStopsTheRunUnverified) {
 TEST(Kitting, TwoBricksPushedBackTogetherAreNotPickedAsOne) {
   const Order order = {{"red", 1}, {"blue", 2}};
   const KitRun r = Kit("regression", 17119, order);
-  EXPECT_TRUE(Warned(r.report, "came apart when pushed and looks whole again"))
+  EXPECT_TRUE(Warned(r.report, "pushed twice and not seen to hold together"))
       << "the scene no longer shows it: this test needs another seed";
   ExpectRightKit(r, order);
 }

@@ -102,8 +102,10 @@ TEST(PushLog, ABrickThatHeldTogetherIsNotProbedAgainAsThatSize) {
   EXPECT_EQ(log.PairProbe(b, stock, &yaw, &known_pair), std::optional<bool>(false));
   EXPECT_FALSE(known_pair);
   log.Add({0.45, 0.05}, {0.45, 0.06}, "2x3", "red", false);
-  // Not judged yet (the arm hid it): not probed again either.
-  EXPECT_EQ(log.PairProbe(b, stock, &yaw, &known_pair), std::nullopt);
+  // Not judged yet (the arm hid it): a push that showed nothing vouches for nothing, so a 2x3
+  // seen there is probed again.
+  EXPECT_EQ(log.PairProbe(b, stock, &yaw, &known_pair), std::optional<bool>(false));
+  EXPECT_FALSE(known_pair);
   DetectionResult seen;
   seen.bricks.push_back(Seen("red", "2x3", 0.45, 0.06));
   log.Judge(seen);
@@ -157,6 +159,56 @@ TEST(PushLog, ABrickThatCameApartAndLooksWholeAgainIsAKnownPair) {
   // Twice pushed, and it came apart: two bricks, never picked as one.
   EXPECT_EQ(log.PairProbe(Seen("blue", "2x3", 0.45, 0.08), stock, &yaw, &known_pair), std::nullopt);
   EXPECT_TRUE(known_pair);
+}
+
+// Regression 27024: two blue 2x2 end to end, read as a 2x4, pushed one half along. They came
+// apart, but the far one slid on, 4.3 cm from where the push should have left it. The 2x2 left
+// behind was probed in turn, and its push shoved it back against the other: a "2x4" again,
+// 3.5 cm from the first push's end, which was kitted as one brick (3 blue in a kit of 2).
+TEST(PushLog, APairWhosePiecesSlidApartAndWereShovedTogetherAgainIsNotPickedAsOne) {
+  const std::vector<std::string> stock = {"1x2", "2x2", "1x4", "2x4"};
+  PushLog log;
+  double yaw = 0;
+  bool known_pair = false;
+  log.Add({0.485, 0.190}, {0.459, 0.190}, "2x4", "blue", true);
+  DetectionResult apart;
+  apart.bricks.push_back(Seen("blue", "2x2", 0.459, 0.190));
+  apart.bricks.push_back(Seen("blue", "2x2", 0.416, 0.188));
+  log.Judge(apart);
+  EXPECT_EQ(log.pushes()[0].held, 0);  // came apart: the partner is 4.3 cm out
+  // The 2x2 left there may be two 1x2 side by side: probed; it moved whole, against the other.
+  ASSERT_EQ(log.PairProbe(apart.bricks[0], stock, &yaw, &known_pair), std::optional<bool>(true));
+  log.Add({0.459, 0.190}, {0.441, 0.188}, "2x2", "blue", true);
+  DetectionResult together;
+  together.bricks.push_back(Seen("blue", "2x4", 0.424, 0.187));
+  log.Judge(together);
+  EXPECT_EQ(log.PairProbe(together.bricks[0], stock, &yaw, &known_pair), std::nullopt);
+  EXPECT_TRUE(known_pair);
+}
+
+// The same pushes with the partner never seen (hidden, or slid out of the look): the first
+// push is never judged, and the 2x4 seen later is still not picked as one.
+TEST(PushLog, ABlobPushedTwiceAndNeverSeenToHoldTogetherIsNotPickedAsOne) {
+  const std::vector<std::string> stock = {"1x2", "2x2", "1x4", "2x4"};
+  PushLog log;
+  double yaw = 0;
+  bool known_pair = false;
+  log.Add({0.485, 0.190}, {0.459, 0.190}, "2x4", "blue", true);
+  DetectionResult one;
+  one.bricks.push_back(Seen("blue", "2x2", 0.459, 0.190));
+  log.Judge(one);
+  EXPECT_EQ(log.pushes()[0].held, -1);
+  log.Add({0.459, 0.190}, {0.441, 0.188}, "2x2", "blue", true);
+  const Brick later = Seen("blue", "2x4", 0.424, 0.187);
+  EXPECT_EQ(log.PairProbe(later, stock, &yaw, &known_pair), std::nullopt);
+  EXPECT_TRUE(known_pair);
+  // Pushed once only, it is probed again instead.
+  PushLog once;
+  once.Add({0.485, 0.190}, {0.459, 0.190}, "2x4", "blue", true);
+  once.Judge(one);
+  EXPECT_EQ(once.PairProbe(Seen("blue", "2x4", 0.46, 0.19), stock, &yaw, &known_pair),
+            std::optional<bool>(true));
+  EXPECT_FALSE(known_pair);
 }
 
 TEST(PushLog, ASquareBlobIsProbedAlongOneAxisThenTheOther) {
