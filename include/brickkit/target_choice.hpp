@@ -102,7 +102,7 @@ TargetChoice ChooseTarget(const DetectionResult& seen, const Frame& frame, const
 // Where in the bin the k-th released brick is let go (x, y in B).
 Eigen::Vector2d BinSlot(const CellConfig& cell, int k);
 
-// The pick motion's options for this cell (bin_B is set per pick from BinSlot).
+// The pick motion's options for this cell (bin_B is set per pick: PlanKitPickOverSlot).
 PickMotionOptions KitPickMotion(const CellConfig& cell, bool cobot);
 
 // Whether the TCP, and what hangs `below` it (m: the pads, a held brick), stays at least 1 cm
@@ -115,5 +115,22 @@ bool ClearsBinWalls(const Chain& chain, const CellConfig& cell, const JointTraje
 // motion->bin_release_z is set to the height used.
 PickPlan PlanKitPick(const Chain& chain, const CellConfig& cell, const JointVector& q,
                      const PickTarget& target, PickMotionOptions* motion);
+
+// Where the centre of a brick held as `plan` holds it (taken with the TCP at target.grasp_B, its
+// centre at `centre`) is, from the TCP at the end of the transfer (x, y in B): the offset turned
+// as the hand turns between the grasp and the release.
+Eigen::Vector2d HeldOffsetAtRelease(const Chain& chain, const PickPlan& plan,
+                                    const PickTarget& target, const Eigen::Vector3d& centre);
+
+// PlanKitPick for a brick whose centre is to come down over `slot`: a brick taken off its
+// centre (at one half, by design: TwoEndToEnd) is let go with the TCP that far the other way,
+// so that it lies in its slot as a brick taken at its centre does. (Regression 27082, lighting
+// 26022: a 2x6 taken 13 mm off its centre and let go with the TCP over a slot 34 mm inside a
+// wall reached 37 mm that way, and was not in the bin after.) motion->bin_B is set to where
+// the TCP lets go. Plans with the TCP over the slot where the centred one fails, or where its
+// hand turns the other way at the release (then so would the offset).
+PickPlan PlanKitPickOverSlot(const Chain& chain, const CellConfig& cell, const JointVector& q,
+                             const PickTarget& target, const Eigen::Vector3d& centre,
+                             const Eigen::Vector2d& slot, PickMotionOptions* motion);
 
 }  // namespace brickkit

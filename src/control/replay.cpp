@@ -312,11 +312,10 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
         const Target& t = *choice->target();
         PickMotionOptions motion = KitPickMotion(cell, cobot);
         const int slot = static_cast<int>(w.Number(d, "slot"));
-        const Eigen::Vector2d bin = BinSlot(cell, slot);
-        motion.bin_B = Eigen::Vector3d(bin.x(), bin.y(), 0);
         const Eigen::Vector3d grasp(t.at.x(), t.at.y(), t.brick.centre_B.z() + 0.001);
         const JointVector q_start = w.Vector(d, "q_start", kChainDof);
-        const PickPlan plan = PlanKitPick(chain, cell, q_start, {grasp, t.yaw}, &motion);
+        const PickPlan plan = PlanKitPickOverSlot(chain, cell, q_start, {grasp, t.yaw},
+                                                  t.brick.centre_B, BinSlot(cell, slot), &motion);
         const bool ok = w.Field(d, "ok").get<bool>();
         const json& segments = w.Field(d, "segments");
         if (!segments.is_array()) w.Fail("field 'segments' is not a list");

@@ -306,4 +306,40 @@ PickPlan PlanKitPick(const Chain& chain, const CellConfig& cell, const JointVect
   return PlanPicks(chain, q, {target}, *motion);
 }
 
+Eigen::Vector2d HeldOffsetAtRelease(const Chain& chain, const PickPlan& plan,
+                                    const PickTarget& target, const Eigen::Vector3d& centre) {
+  const JointVector* q_grasp = nullptr;
+  const JointVector* q_release = nullptr;
+  for (const TrajectorySegment& s : plan.segments) {
+    if (s.phase == "descend") q_grasp = &s.trajectory.positions.back();
+    if (s.phase == "transfer") q_release = &s.trajectory.positions.back();
+  }
+  ThrowUnless(q_grasp != nullptr && q_release != nullptr,
+              "held offset: the plan has no descend and transfer moves");
+  const Eigen::Matrix3d R_grasp = ForwardKinematics(chain, *q_grasp).linear();
+  const Eigen::Matrix3d R_release = ForwardKinematics(chain, *q_release).linear();
+  const Eigen::Vector3d in_hand = R_grasp.transpose() * (centre - target.grasp_B);
+  return (R_release * in_hand).head<2>();
+}
+
+PickPlan PlanKitPickOverSlot(const Chain& chain, const CellConfig& cell, const JointVector& q,
+                             const PickTarget& target, const Eigen::Vector3d& centre,
+                             const Eigen::Vector2d& slot, PickMotionOptions* motion) {
+  // Under a millimetre off its centre, a brick is let go with the TCP over its slot.
+  constexpr double kOffCentre = 0.001;  // m
+  motion->bin_B = Eigen::Vector3d(slot.x(), slot.y(), 0);
+  PickPlan plan = PlanKitPick(chain, cell, q, target, motion);
+  const Eigen::Vector2d off = (centre - target.grasp_B).head<2>();
+  if (!plan.ok() || off.norm() < kOffCentre) return plan;
+  const Eigen::Vector2d held = HeldOffsetAtRelease(chain, plan, target, centre);
+  PickMotionOptions centred = *motion;
+  centred.bin_B.head<2>() = slot - held;
+  PickPlan again = PlanKitPick(chain, cell, q, target, &centred);
+  if (!again.ok() ||
+      (HeldOffsetAtRelease(chain, again, target, centre) - held).norm() > kOffCentre)
+    return plan;
+  *motion = centred;
+  return again;
+}
+
 }  // namespace brickkit

@@ -326,6 +326,20 @@ TEST(Kitting, APairThatLooksLikeABrickProbedAndKittedIsProbedItself) {
   EXPECT_GE(r.report.pushes, 3) << "the pair is no longer pushed there: pick another case";
 }
 
+// Regression seed 27082 with a lost link: a red 2x6, which two 2x3 end to end could be, is
+// taken at one half, 13 mm off its centre. Let go with the TCP over a slot 34 mm inside the
+// bin's wall, its far end reached the wall, and it was not in the bin after (red 2 let go, the
+// bin showed 1). Its centre comes down over the slot.
+TEST(Kitting, ABrickTakenAtOneHalfComesDownWithItsCentreOverItsSlot) {
+  const Order order = {{"red", 2}, {"blue", 1}};
+  const KitRun r = Trial("regression", 27082, order, "timeout");
+  ExpectRightKit(r, order);
+  bool six = false;
+  for (const PickRecord& p : r.report.picks)
+    six = six || (p.size == "2x6" && p.outcome == "placed");
+  EXPECT_TRUE(six) << "no 2x6 is kitted here any more: pick another case";
+}
+
 // Clutter seed 16006: a red tool (a smooth bar the size of three bricks in a row) is no
 // bricks to perception. Waiting for more red than the table holds, the controller pushed it
 // twice as a blob of no brick size. It pushes clumps that may be bricks, not tools.
@@ -430,11 +444,12 @@ TEST(Kitting, ABrickOnItsSideIsReadOnItsSideAndKitted) {
 // Fault campaign seed 22068 (every fault kind; this seed draws a lost link): a blue 2x2 fell
 // from the fingers into the bin at its slot, and the red 2x6 was then let go on top of it. The
 // 2x2 showed as two pieces either side of the 2x6 and was counted twice: a right kit reported
-// as "the bin holds 2 blue". A dropped brick takes its slot.
+// as "the bin holds 2 blue". A dropped brick takes its slot. (Since a brick taken at one half
+// comes down with its centre over its slot, the lost link no longer drops the blue here; a drop
+// 0.5 s into its transfer does, into slot 0, and the red goes to slot 1.)
 TEST(Kitting, ABrickDroppedOnItsWayToTheBinTakesItsSlot) {
   const Order order = {{"red", 1}, {"blue", 1}};
-  const KitRun r = Trial("regression", 22068, order,
-                         "slip,drop,blackout,freeze,noise,add,remove,disconnect,timeout,latency");
+  const KitRun r = Trial("regression", 22068, order, "drop:0.5");
   ExpectRightKit(r, order);
   EXPECT_TRUE(Warned(r.report, "fell from the fingers is in the bin"));
 }

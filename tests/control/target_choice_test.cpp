@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include "brickkit/brick_family.hpp"
+#include "brickkit/cell_config.hpp"
+#include "brickkit/kinematics.hpp"
+#include "brickkit/scene.hpp"
 #include "brickkit/target_choice.hpp"
+#include "test_util.hpp"
 
 namespace brickkit {
 namespace {
@@ -90,6 +94,42 @@ TEST(ChooseGrasp, NotTheHalfWhereAWiderBrickTouchesTheEnd) {
   // A neighbour no wider than the brick (another 1x4 end to end) is not met before it.
   const std::vector<Brick> pair = {b1x4, Flat("red", "1x4", 0.45 + s1x4.length, 0.0, 130)};
   EXPECT_FALSE(FingersMeetAnother(pair[0], alone.at, 0.0, s1x4.width, alone.opening, pair));
+}
+
+// Regression 27082, lighting 26022: a 2x6 (which two 2x3 end to end could be) is taken at one
+// half, 13 mm off its centre, and reached 37 mm one way from the TCP: let go with the TCP over
+// a slot 34 mm inside the bin's wall, it was not in the bin after. Its centre comes down over
+// the slot instead, wherever the hand turns it between the grasp and the release.
+TEST(PlanKitPickOverSlot, ABrickTakenOffItsCentreComesDownWithItsCentreOverTheSlot) {
+  const Chain chain = Chain::FromUrdfFile(testing::SourcePath("models/panda/panda.urdf"));
+  CellConfig cell = LoadCellConfig(testing::SourcePath("config/cell.yaml"));
+  ApplyLayout(LoadSceneSpec(testing::SourcePath("scenes/regression.yaml")), &cell);
+  const double half_2x6 = 0.5 * BrickSizeByName("2x6").length;
+  for (const double yaw : {-1.2, 0.0, 0.7, 2.0}) {
+    for (const int k : {0, 4, 1}) {  // slots near the bin's -x wall, its +x wall, the middle
+      const Eigen::Vector2d slot = BinSlot(cell, k);
+      const Eigen::Vector3d grasp(0.46, -0.04, 0.012);
+      const Eigen::Vector3d along(std::cos(yaw), std::sin(yaw), 0);
+      const Eigen::Vector3d centre = grasp + 0.013 * along;
+      PickMotionOptions motion = KitPickMotion(cell, false);
+      const PickTarget target{grasp, yaw};
+      const PickPlan plan =
+          PlanKitPickOverSlot(chain, cell, motion.home, target, centre, slot, &motion);
+      ASSERT_TRUE(plan.ok()) << plan.failure;
+      const Eigen::Vector2d lands =
+          motion.bin_B.head<2>() + HeldOffsetAtRelease(chain, plan, target, centre);
+      EXPECT_LT((lands - slot).norm(), 0.001) << "yaw " << yaw << " slot " << k;
+      EXPECT_NEAR((motion.bin_B.head<2>() - slot).norm(), 0.013, 0.001);
+      // Both ends inside the walls, by the 1 cm the slots leave a centred 2x6.
+      EXPECT_LE(std::abs(lands.x() - cell.bin_centre.x()) + half_2x6,
+                cell.bin_inner_half.x() - 0.009);
+      // Taken at its centre, the TCP comes down over the slot.
+      PickMotionOptions centred = KitPickMotion(cell, false);
+      ASSERT_TRUE(
+          PlanKitPickOverSlot(chain, cell, centred.home, target, grasp, slot, &centred).ok());
+      EXPECT_LT((centred.bin_B.head<2>() - slot).norm(), 1e-12);
+    }
+  }
 }
 
 }  // namespace
