@@ -75,9 +75,9 @@ namespace {
 // The classes' tests in the form the table build evaluates for every cell: cosines instead of
 // angles (no atan2 or acos per cell), the same decisions as Classify.
 struct FastClass {
-  double cos_min_chroma, cos_dark_min_chroma, cos_core_min_chroma, cos_hue_tolerance;
-  double ref_x, ref_y;  // unit vector of the reference hue in the opponent plane
-  double min_value, dark_value;
+  float cos_min_chroma, cos_dark_min_chroma, cos_core_min_chroma, cos_hue_tolerance;
+  float ref_x, ref_y;  // unit vector of the reference hue in the opponent plane
+  float min_value, dark_value;
 };
 
 std::vector<FastClass> FastClasses(const std::vector<ColourClass>& classes,
@@ -86,11 +86,12 @@ std::vector<FastClass> FastClasses(const std::vector<ColourClass>& classes,
   std::vector<FastClass> out;
   for (size_t i = 0; i < classes.size(); ++i) {
     const ColourClass& c = classes[i];
-    out.push_back({std::cos(c.min_chroma_deg * rad), std::cos(c.dark_min_chroma_deg * rad),
-                   std::cos(c.core_min_chroma_deg * rad),
-                   std::cos(std::min(180.0, c.hue_tolerance_deg) * rad),
-                   std::cos(ref_hues[i] * rad), std::sin(ref_hues[i] * rad), c.min_value,
-                   c.dark_value});
+    out.push_back({float(std::cos(c.min_chroma_deg * rad)),
+                   float(std::cos(c.dark_min_chroma_deg * rad)),
+                   float(std::cos(c.core_min_chroma_deg * rad)),
+                   float(std::cos(std::min(180.0, c.hue_tolerance_deg) * rad)),
+                   float(std::cos(ref_hues[i] * rad)), float(std::sin(ref_hues[i] * rad)),
+                   float(c.min_value), float(c.dark_value)});
   }
   return out;
 }
@@ -133,76 +134,81 @@ namespace {
 #endif
 
 constexpr int kLevels = ColourLut::kLevels, kBits = ColourLut::kBits;
-using Levels = std::array<std::array<double, kLevels>, 3>;
+using Levels = std::array<std::array<float, kLevels>, 3>;
 
 BRICKKIT_ROW_CLONES void FillRows(const Levels& level, const std::vector<FastClass>& fast,
-                                  double cos_deep, uint8_t* labels, uint8_t* cores,
+                                  float cos_deep, uint8_t* labels, uint8_t* cores,
                                   uint8_t* opponents) {
-  // One row of cells (qb, qg fixed, every qr) at a time, without branches or divisions, so
-  // that the compiler evaluates two cells per instruction (four with AVX2): the build is
-  // redone whenever a new light comes (cell by cell it took 0.42-0.58 ms). The tests of angles
-  // are made on their cosines times the vectors' lengths: cos_grey <= c is
-  // sum / sqrt(3) <= c * norm. The decisions are those of the cell-by-cell build: detections
-  // compared equal on 320 rendered frames and the five photographs.
-  std::array<double, kLevels> grey, norm, value, opponent, hx, hy, hue_len, best_dot;
-  // The winner so far: its number (a whole number; double keeps the loops' lanes) and the
+  // One plane of cells (qb fixed, every qg and qr: 1024 cells) at a time, in float, without
+  // branches or divisions, so that the compiler evaluates eight cells per instruction with
+  // AVX2 (four without): the build is redone whenever a new light comes. Cell by cell in
+  // double it took 0.42-0.58 ms; a row of 32 cells at a time in double 0.10 ms; this 0.05 ms
+  // (lutdrv, below). The tests of angles are made on their cosines times the vectors' lengths:
+  // cos_grey <= c is sum / sqrt(3) <= c * norm. Against the double build, over 300 tables of
+  // random gains: every class label and core the same, and the opponent value 1 apart on 1.7%
+  // of cells, at exact ties of its rounding (255 * opp ending in .5, as the gains' 1/32 steps
+  // make it).
+  constexpr int kPlane = kLevels * kLevels;
+  std::array<float, kPlane> r_of, g_of;  // the same for every plane
+  for (int i = 0; i < kPlane; ++i) r_of[i] = level[0][i % kLevels], g_of[i] = level[1][i / kLevels];
+  std::array<float, kPlane> grey, norm, value, opponent, hx, hy, hue_len, best_dot;
+  // The winner so far: its number (a whole number; float keeps the loops' lanes) and the
   // cosine of its core_min_chroma_deg.
-  std::array<double, kLevels> label, core_cos;
-  std::array<int32_t, kLevels> label_int, core_int, opponent_int;
-  const double sqrt3_2 = std::sqrt(3.0) / 2.0, inv_sqrt3 = 1.0 / std::sqrt(3.0);
+  std::array<float, kPlane> label, core_cos;
+  std::array<int32_t, kPlane> label_int, core_int, opponent_int;
+  const float sqrt3_2 = std::sqrt(3.0f) / 2.0f, inv_sqrt3 = 1.0f / std::sqrt(3.0f);
   for (int qb = 0; qb < kLevels; ++qb) {
-    for (int qg = 0; qg < kLevels; ++qg) {
-      const double g = level[1][qg], b = level[2][qb];
-      for (int qr = 0; qr < kLevels; ++qr) {
-        const double r = level[0][qr];
-        // As ToHueChroma: the opponent components; the grey axis's component over sqrt(3).
-        const double x = r - 0.5 * (g + b), y = sqrt3_2 * (g - b);
-        const double opp = std::sqrt(x * x + y * y);
-        norm[qr] = std::sqrt(r * r + g * g + b * b);
-        grey[qr] = (r + g + b) * inv_sqrt3;
-        value[qr] = std::max(r, std::max(g, b));
-        // The hue's vector and its length; a grey has hue 0 (atan2(0, 0)).
-        const bool chromatic = opp > 0;
-        hx[qr] = chromatic ? x : 1.0;
-        hy[qr] = chromatic ? y : 0.0;
-        hue_len[qr] = chromatic ? opp : 1.0;
-        opponent[qr] = opp;
-        label[qr] = 0, core_cos[qr] = 0;
-        best_dot[qr] = -1e30;
+    const float b = level[2][qb];
+    for (int i = 0; i < kPlane; ++i) {
+      const float r = r_of[i], g = g_of[i];
+      // As ToHueChroma: the opponent components; the grey axis's component over sqrt(3).
+      const float x = r - 0.5f * (g + b), y = sqrt3_2 * (g - b);
+      const float opp = std::sqrt(x * x + y * y);
+      norm[i] = std::sqrt(r * r + g * g + b * b);
+      grey[i] = (r + g + b) * inv_sqrt3;
+      value[i] = std::max(r, std::max(g, b));
+      // The hue's vector and its length; a grey has hue 0 (atan2(0, 0)).
+      const bool chromatic = opp > 0;
+      hx[i] = chromatic ? x : 1.0f;
+      hy[i] = chromatic ? y : 0.0f;
+      hue_len[i] = chromatic ? opp : 1.0f;
+      opponent[i] = opp;
+      label[i] = 0, core_cos[i] = 0;
+      best_dot[i] = -1e30f;
+    }
+    for (size_t k = 0; k < fast.size(); ++k) {
+      // Copies: the loop then keeps them in registers.
+      const FastClass c = fast[k];
+      const float number = float(k + 1);
+      for (int i = 0; i < kPlane; ++i) {
+        // The hue's cosine to the class's, times hue_len (the same for every class).
+        const float dot = hx[i] * c.ref_x + hy[i] * c.ref_y;
+        // & and |, not && and ||: no branch to break the loop's vectorisation.
+        const bool takes =
+            (value[i] >= c.min_value) & (grey[i] <= c.cos_min_chroma * norm[i]) &
+            ((value[i] >= c.dark_value) | (grey[i] <= c.cos_dark_min_chroma * norm[i])) &
+            (dot >= c.cos_hue_tolerance * hue_len[i]) & (dot > best_dot[i]);
+        // Read before the selects: a load inside a ?: is one the vectoriser will not make.
+        const float was_dot = best_dot[i], was_label = label[i], was_cos = core_cos[i];
+        best_dot[i] = takes ? dot : was_dot;
+        label[i] = takes ? number : was_label;
+        core_cos[i] = takes ? c.cos_core_min_chroma : was_cos;
       }
-      for (size_t i = 0; i < fast.size(); ++i) {
-        // Copies: the loop then keeps them in registers.
-        const FastClass c = fast[i];
-        for (int qr = 0; qr < kLevels; ++qr) {
-          // The hue's cosine to the class's, times hue_len (the same for every class).
-          const double dot = hx[qr] * c.ref_x + hy[qr] * c.ref_y;
-          // & and |, not && and ||: no branch to break the loop's vectorisation.
-          const bool takes =
-              (value[qr] >= c.min_value) & (grey[qr] <= c.cos_min_chroma * norm[qr]) &
-              ((value[qr] >= c.dark_value) | (grey[qr] <= c.cos_dark_min_chroma * norm[qr])) &
-              (dot >= c.cos_hue_tolerance * hue_len[qr]) & (dot > best_dot[qr]);
-          // Read before the selects: a load inside a ?: is one the vectoriser will not make.
-          const double was_dot = best_dot[qr], was_label = label[qr], was_cos = core_cos[qr];
-          best_dot[qr] = takes ? dot : was_dot;
-          label[qr] = takes ? double(i + 1) : was_label;
-          core_cos[qr] = takes ? c.cos_core_min_chroma : was_cos;
-        }
-      }
-      // The winner's core, and every value as a whole number: in two steps (to 32 bits, then
-      // to 8) so that both loops vectorise.
-      for (int qr = 0; qr < kLevels; ++qr) {
-        const bool core_ok = (label[qr] > 0) & (grey[qr] <= core_cos[qr] * norm[qr]);
-        const bool deep = grey[qr] <= cos_deep * norm[qr];
-        label_int[qr] = static_cast<int32_t>(label[qr]);
-        core_int[qr] = core_ok ? (deep ? 2 : 1) : 0;
-        opponent_int[qr] = static_cast<int32_t>(std::min(255.0, 255.0 * opponent[qr] + 0.5));
-      }
-      const int row = (qb << (2 * kBits)) | (qg << kBits);
-      for (int qr = 0; qr < kLevels; ++qr) {
-        labels[row + qr] = static_cast<uint8_t>(label_int[qr]);
-        cores[row + qr] = static_cast<uint8_t>(core_int[qr]);
-        opponents[row + qr] = static_cast<uint8_t>(opponent_int[qr]);
-      }
+    }
+    // The winner's core, and every value as a whole number: in two steps (to 32 bits, then
+    // to 8) so that both loops vectorise.
+    for (int i = 0; i < kPlane; ++i) {
+      const bool core_ok = (label[i] > 0) & (grey[i] <= core_cos[i] * norm[i]);
+      const bool deep = grey[i] <= cos_deep * norm[i];
+      label_int[i] = static_cast<int32_t>(label[i]);
+      core_int[i] = core_ok ? (deep ? 2 : 1) : 0;
+      opponent_int[i] = static_cast<int32_t>(std::min(255.0f, 255.0f * opponent[i] + 0.5f));
+    }
+    const int plane = qb << (2 * kBits);
+    for (int i = 0; i < kPlane; ++i) {
+      labels[plane + i] = static_cast<uint8_t>(label_int[i]);
+      cores[plane + i] = static_cast<uint8_t>(core_int[i]);
+      opponents[plane + i] = static_cast<uint8_t>(opponent_int[i]);
     }
   }
 }
@@ -222,9 +228,9 @@ void ColourLut::Fill(Table& t, const std::vector<ColourClass>& classes,
   Levels level{};  // r, g, b
   for (int c = 0; c < 3; ++c) {
     for (int q = 0; q < kLevels; ++q)
-      level[c][q] = std::min(1.0, (q + 0.5) * step / 255.0 * gains_rgb[c]);
+      level[c][q] = float(std::min(1.0, (q + 0.5) * step / 255.0 * gains_rgb[c]));
   }
-  FillRows(level, fast, std::cos(ColourLut::kDeepChromaDeg * M_PI / 180.0), t.labels.data(),
+  FillRows(level, fast, float(std::cos(ColourLut::kDeepChromaDeg * M_PI / 180.0)), t.labels.data(),
            t.core.data(), t.opponent.data());
 }
 

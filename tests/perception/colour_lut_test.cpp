@@ -1,11 +1,13 @@
 // The colour table against the per-colour classification it tabulates: every cell of the
 // table, for the default classes, a class with a dark threshold and a core, and a set of
-// white-balance gains, holds what ClassifyRgb and ToHueChroma say of the cell's centre.
+// white-balance gains, holds what ClassifyRgb and ToHueChroma say of the cell's centre, and
+// its opponent value.
 #include "perception/colour_lut.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace brickkit::perception {
 namespace {
@@ -27,7 +29,7 @@ TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
   for (const auto& g : gains) {
     ColourLut lut;
     lut.Build(classes, g);
-    int wrong_label = 0, wrong_core = 0, labelled = 0, deep = 0;
+    int wrong_label = 0, wrong_core = 0, wrong_opponent = 0, labelled = 0, deep = 0;
     for (int qb = 0; qb < ColourLut::kLevels; ++qb) {
       for (int qg = 0; qg < ColourLut::kLevels; ++qg) {
         for (int qr = 0; qr < ColourLut::kLevels; ++qr) {
@@ -40,6 +42,11 @@ TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
           const double chroma = ToHueChroma(r, gg, b).chroma_deg;
           const bool core = want > 0 && chroma >= classes[want - 1].core_min_chroma_deg;
           const int core_level = core ? (chroma >= ColourLut::kDeepChromaDeg ? 2 : 1) : 0;
+          // The opponent value: the length across the grey axis, 255 = 1, rounded (a tie
+          // may go either way: the build is in float).
+          const double x = r - 0.5 * (gg + b), y = std::sqrt(3.0) / 2.0 * (gg - b);
+          const double opponent = std::min(255.0, 255.0 * std::hypot(x, y));
+          wrong_opponent += std::abs(lut.opponent()[index] - opponent) > 0.5 + 1e-3;
           wrong_label += lut.data()[index] != want;
           wrong_core += lut.core()[index] != core_level;
           deep += core_level == 2;
@@ -49,6 +56,7 @@ TEST(ColourLut, EveryCellIsTheClassificationOfItsCentre) {
     }
     EXPECT_EQ(wrong_label, 0) << "gains " << g[0] << " " << g[1] << " " << g[2];
     EXPECT_EQ(wrong_core, 0) << "gains " << g[0] << " " << g[1] << " " << g[2];
+    EXPECT_EQ(wrong_opponent, 0) << "gains " << g[0] << " " << g[1] << " " << g[2];
     EXPECT_GT(labelled, 500);  // the classes do take colours
     EXPECT_GT(deep, 100);
     EXPECT_LT(deep, labelled);
