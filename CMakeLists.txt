@@ -147,6 +147,8 @@ if(BRICKKIT_BUILD_BENCH)
     add_executable(brickkit_bench ${_bench})
     target_link_libraries(brickkit_bench PRIVATE brickkit_cli benchmark::benchmark)
     target_compile_definitions(brickkit_bench PRIVATE BRICKKIT_SOURCE_DIR="${BRICKKIT_SOURCE_DIR}")
+    # The colour table's build is timed on its own (perception/colour_lut.hpp, a private header).
+    target_include_directories(brickkit_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
     if(orocos_kdl_FOUND AND KDL_PARSER_LIBRARY AND KDL_PARSER_INCLUDE_DIR)
       target_link_libraries(brickkit_bench PRIVATE ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY})
       target_include_directories(brickkit_bench PRIVATE ${orocos_kdl_INCLUDE_DIRS}

@@ -23,6 +23,7 @@
 #include "brickkit/scene.hpp"
 #include "brickkit/sim_world.hpp"
 #include "brickkit/trial.hpp"
+#include "perception/colour_lut.hpp"
 
 namespace {
 
@@ -112,6 +113,25 @@ void BM_DetectLightChangesEveryFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_DetectLightChangesEveryFrame)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+// One build of the colour table for the default classes: 64 seeded white-balance gains in turn,
+// more than the tables kept, so that every call is a build (what a frame under a new light
+// pays on top of a steady one).
+void BM_ColourLutBuild(benchmark::State& state) {
+  const std::vector<brickkit::ColourClass> classes = brickkit::DefaultPerceptionConfig().colours;
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> step(32, 128);  // gains 1 to 4, in the table's 1/32 steps
+  std::vector<std::array<float, 3>> gains(64);
+  for (auto& g : gains) g = {step(rng) / 32.0f, step(rng) / 32.0f, step(rng) / 32.0f};
+  brickkit::perception::ColourLut lut;
+  size_t i = 0;
+  for (auto _ : state) {
+    lut.Build(classes, gains[i++ % gains.size()]);
+    benchmark::DoNotOptimize(lut.data());
+  }
+  state.counters["builds"] = lut.builds();
+}
+BENCHMARK(BM_ColourLutBuild)->Unit(benchmark::kMicrosecond)->MinTime(1.0);
 
 // Rendered frames of one scene, seeds 5000-5007 (the accuracy test's seeds), with their
 // cameras; Detect runs on each in turn, with depth when the benchmark's argument is 1.
