@@ -144,10 +144,10 @@ BRICKKIT_ROW_CLONES void FillRows(const Levels& level, const std::vector<FastCla
   // AVX2 (four without): the build is redone whenever a new light comes. Cell by cell in
   // double it took 0.42-0.58 ms; a row of 32 cells at a time in double 0.10 ms; this 0.04 ms
   // (brickkit_bench's BM_ColourLutBuild). The tests of angles are made on their cosines times
-  // the vectors' lengths: cos_grey <= c is sum / sqrt(3) <= c * norm. Against the double build, over 300 tables of
-  // random gains: every class label and core the same, and the opponent value 1 apart on 1.7%
-  // of cells, at exact ties of its rounding (255 * opp ending in .5, as the gains' 1/32 steps
-  // make it).
+  // the vectors' lengths: cos_grey <= c is sum / sqrt(3) <= c * norm. Against the double
+  // build, over 300 tables of random gains: every class label and core the same, and the
+  // opponent value 1 apart on 1.7% of cells, at exact ties of its rounding (255 * opp ending
+  // in .5, as the gains' 1/32 steps make it).
   constexpr int kPlane = kLevels * kLevels;
   std::array<float, kPlane> r_of, g_of;  // the same for every plane
   for (int i = 0; i < kPlane; ++i) r_of[i] = level[0][i % kLevels], g_of[i] = level[1][i / kLevels];
