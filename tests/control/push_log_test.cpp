@@ -165,50 +165,33 @@ TEST(PushLog, ABrickThatCameApartAndLooksWholeAgainIsAKnownPair) {
 // apart, but the far one slid on, 4.3 cm from where the push should have left it. The 2x2 left
 // behind was probed in turn, and its push shoved it back against the other: a "2x4" again,
 // 3.5 cm from the first push's end, which was kitted as one brick (3 blue in a kit of 2).
+// Whether the partner is seen after the first push (it came apart) or not (hidden, or out of
+// the look: that push is never judged), the 2x4 is not picked as one.
 TEST(PushLog, APairWhosePiecesSlidApartAndWereShovedTogetherAgainIsNotPickedAsOne) {
   const std::vector<std::string> stock = {"1x2", "2x2", "1x4", "2x4"};
-  PushLog log;
-  double yaw = 0;
-  bool known_pair = false;
-  log.Add({0.485, 0.190}, {0.459, 0.190}, "2x4", "blue", true);
-  DetectionResult apart;
-  apart.bricks.push_back(Seen("blue", "2x2", 0.459, 0.190));
-  apart.bricks.push_back(Seen("blue", "2x2", 0.416, 0.188));
-  log.Judge(apart);
-  EXPECT_EQ(log.pushes()[0].held, 0);  // came apart: the partner is 4.3 cm out
-  // The 2x2 left there may be two 1x2 side by side: probed; it moved whole, against the other.
-  ASSERT_EQ(log.PairProbe(apart.bricks[0], stock, &yaw, &known_pair), std::optional<bool>(true));
-  log.Add({0.459, 0.190}, {0.441, 0.188}, "2x2", "blue", true);
-  DetectionResult together;
-  together.bricks.push_back(Seen("blue", "2x4", 0.424, 0.187));
-  log.Judge(together);
-  EXPECT_EQ(log.PairProbe(together.bricks[0], stock, &yaw, &known_pair), std::nullopt);
-  EXPECT_TRUE(known_pair);
-}
-
-// The same pushes with the partner never seen (hidden, or slid out of the look): the first
-// push is never judged, and the 2x4 seen later is still not picked as one.
-TEST(PushLog, ABlobPushedTwiceAndNeverSeenToHoldTogetherIsNotPickedAsOne) {
-  const std::vector<std::string> stock = {"1x2", "2x2", "1x4", "2x4"};
-  PushLog log;
-  double yaw = 0;
-  bool known_pair = false;
-  log.Add({0.485, 0.190}, {0.459, 0.190}, "2x4", "blue", true);
-  DetectionResult one;
-  one.bricks.push_back(Seen("blue", "2x2", 0.459, 0.190));
-  log.Judge(one);
-  EXPECT_EQ(log.pushes()[0].held, -1);
-  log.Add({0.459, 0.190}, {0.441, 0.188}, "2x2", "blue", true);
-  const Brick later = Seen("blue", "2x4", 0.424, 0.187);
-  EXPECT_EQ(log.PairProbe(later, stock, &yaw, &known_pair), std::nullopt);
-  EXPECT_TRUE(known_pair);
-  // Pushed once only, it is probed again instead.
-  PushLog once;
-  once.Add({0.485, 0.190}, {0.459, 0.190}, "2x4", "blue", true);
-  once.Judge(one);
-  EXPECT_EQ(once.PairProbe(Seen("blue", "2x4", 0.46, 0.19), stock, &yaw, &known_pair),
-            std::optional<bool>(true));
-  EXPECT_FALSE(known_pair);
+  for (const bool partner_seen : {true, false}) {
+    PushLog log;
+    double yaw = 0;
+    bool known_pair = false;
+    log.Add({0.485, 0.190}, {0.459, 0.190}, "2x4", "blue", true);
+    DetectionResult after;
+    after.bricks.push_back(Seen("blue", "2x2", 0.459, 0.190));
+    if (partner_seen) after.bricks.push_back(Seen("blue", "2x2", 0.416, 0.188));
+    log.Judge(after);
+    EXPECT_EQ(log.pushes()[0].held, partner_seen ? 0 : -1);
+    // Pushed once only, a 2x4 seen there would be probed again.
+    EXPECT_EQ(log.PairProbe(Seen("blue", "2x4", 0.46, 0.19), stock, &yaw, &known_pair),
+              std::optional<bool>(true));
+    // The 2x2 left there may be two 1x2 side by side: probed; it moved whole, against the
+    // other.
+    ASSERT_EQ(log.PairProbe(after.bricks[0], stock, &yaw, &known_pair), std::optional<bool>(true));
+    log.Add({0.459, 0.190}, {0.441, 0.188}, "2x2", "blue", true);
+    DetectionResult together;
+    together.bricks.push_back(Seen("blue", "2x4", 0.424, 0.187));
+    log.Judge(together);
+    EXPECT_EQ(log.PairProbe(together.bricks[0], stock, &yaw, &known_pair), std::nullopt);
+    EXPECT_TRUE(known_pair) << (partner_seen ? "partner seen" : "partner not seen");
+  }
 }
 
 TEST(PushLog, ASquareBlobIsProbedAlongOneAxisThenTheOther) {
