@@ -10,6 +10,14 @@
 
 #include "brickkit/perception.hpp"
 
+// x86-64 with GCC: a function so marked is compiled for AVX2 too, and that version is chosen
+// at load time where the CPU has it (the colour table's build, the coarse labels' sums).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define BRICKKIT_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define BRICKKIT_AVX2_CLONES
+#endif
+
 namespace brickkit::perception {
 
 // Hue (deg, (-180, 180]), chroma (deg, angle between the unit RGB vector and the grey axis)

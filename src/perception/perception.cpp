@@ -64,8 +64,8 @@ constexpr double kMaxHoleArea = 2 * M_PI * 0.0024 * 0.0024;
 
 // Class labels at 1/f resolution: each label classifies the mean colour of an f x f block.
 // f = 2, the usual case, has its own loops, two rows at a time (column_sums: their scratch).
-void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut, cv::Mat& labels,
-                  std::vector<uint16_t>& column_sums) {
+BRICKKIT_AVX2_CLONES void CoarseLabels(const cv::Mat& crop, int f, const ColourLut& lut,
+                                       cv::Mat& labels, std::vector<uint16_t>& column_sums) {
   labels.create(crop.rows / f, crop.cols / f, CV_8U);
   column_sums.resize(size_t(6) * labels.cols);
   const uint8_t* table = lut.data();
