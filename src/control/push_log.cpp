@@ -41,7 +41,7 @@ void PushLog::Judge(const DetectionResult& seen) {
   // two 2x2 end to end read as a 2x4 came apart, the far one 4.3 cm from where the push went,
   // the push was never judged, and a later push shoved them together again and they were
   // kitted as one 2x4).
-  constexpr double kApart = 0.003;     // m
+  constexpr double kApart = 0.003;    // m
   constexpr double kSlidesOn = 0.02;  // m
   auto within = [&](size_t i, const Brick& b, double r) {
     const Eigen::Vector2d xy = b.centre_B.head<2>();
@@ -61,8 +61,7 @@ void PushLog::Judge(const DetectionResult& seen) {
     }
     bool apart = false;
     for (const Brick* a : near)
-      for (const Brick* b : around)
-        apart = apart || (a != b && GapBetween(*a, *b) >= kApart);
+      for (const Brick* b : around) apart = apart || (a != b && GapBetween(*a, *b) >= kApart);
     if (same_size) {
       p.held = 1;
     } else if (apart) {

@@ -335,8 +335,7 @@ PickPlan PlanKitPickOverSlot(const Chain& chain, const CellConfig& cell, const J
   PickMotionOptions centred = *motion;
   centred.bin_B.head<2>() = slot - held;
   PickPlan again = PlanKitPick(chain, cell, q, target, &centred);
-  if (!again.ok() ||
-      (HeldOffsetAtRelease(chain, again, target, centre) - held).norm() > kOffCentre)
+  if (!again.ok() || (HeldOffsetAtRelease(chain, again, target, centre) - held).norm() > kOffCentre)
     return plan;
   *motion = centred;
   return again;

@@ -131,8 +131,8 @@ constexpr int kLevels = ColourLut::kLevels, kBits = ColourLut::kBits;
 using Levels = std::array<std::array<float, kLevels>, 3>;
 
 BRICKKIT_AVX2_CLONES void FillRows(const Levels& level, const std::vector<FastClass>& fast,
-                                  float cos_deep, uint8_t* labels, uint8_t* cores,
-                                  uint8_t* opponents) {
+                                   float cos_deep, uint8_t* labels, uint8_t* cores,
+                                   uint8_t* opponents) {
   // One plane of cells (qb fixed, every qg and qr: 1024 cells) at a time, in float, without
   // branches or divisions, so that the compiler evaluates eight cells per instruction with
   // AVX2 (four without): the build is redone whenever a new light comes. Cell by cell in
