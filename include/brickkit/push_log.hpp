@@ -30,6 +30,10 @@ class PushLog {
     bool along = false;  // pushed along (side by side) or across (end to end)
     int count = 1;       // how often that blob had been pushed, this one too
     int held = -1;       // 1 held together, 0 came apart, -1 not judged yet
+    // Whether xy is within r of where it was pushed or of where it went.
+    bool Near(const Eigen::Vector2d& xy, double r) const {
+      return (at - xy).norm() < r || (to - xy).norm() < r;
+    }
   };
 
   // Records a push of the blob at `at`, seen as `size` of `colour`, expected to end about `to`.
@@ -74,9 +78,6 @@ class PushLog {
   std::vector<Eigen::Vector2d> Probed() const;
 
  private:
-  // Whether push i was of the blob now at `xy` (pushed there, or moved whole to there).
-  bool PushedHere(size_t i, const Eigen::Vector2d& xy) const;
-
   std::vector<Push> pushes_;
 };
 

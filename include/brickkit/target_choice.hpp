@@ -127,10 +127,12 @@ Eigen::Vector2d HeldOffsetAtRelease(const Chain& chain, const PickPlan& plan,
 // so that it lies in its slot as a brick taken at its centre does. (Regression 27082, lighting
 // 26022: a 2x6 taken 13 mm off its centre and let go with the TCP over a slot 34 mm inside a
 // wall reached 37 mm that way, and was not in the bin after.) motion->bin_B is set to where
-// the TCP lets go. Plans with the TCP over the slot where the centred one fails, or where its
-// hand turns the other way at the release (then so would the offset).
+// the TCP lets go, and *lands_at (when the plan is ok) to where the brick's centre comes down.
+// Plans with the TCP over the slot where the centred one fails, or where its hand turns the
+// other way at the release (then so would the offset).
 PickPlan PlanKitPickOverSlot(const Chain& chain, const CellConfig& cell, const JointVector& q,
                              const PickTarget& target, const Eigen::Vector3d& centre,
-                             const Eigen::Vector2d& slot, PickMotionOptions* motion);
+                             const Eigen::Vector2d& slot, PickMotionOptions* motion,
+                             Eigen::Vector2d* lands_at);
 
 }  // namespace brickkit

@@ -771,7 +771,7 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
   auto now = [&] { return backend_.arm->state().time_s; };
 
   PickMotionOptions motion = KitPickMotion(cell_, options.cobot);
-  Eigen::Vector2d lands_at = cell_.bin_centre;  // where the brick being kitted comes down
+  Eigen::Vector2d lands_at;  // where the brick being kitted comes down (PlanKitPickOverSlot)
 
   // The bin is seen only when the arm is not above it: a release is verified by the next image
   // taken with the arm elsewhere (over the next brick, or at home at the end).
@@ -1235,18 +1235,17 @@ Report KitController::Run(const Order& order, const KitRunOptions& options) {
       const Eigen::Vector3d grasp(target->at.x(), target->at.y(), b.centre_B.z() + 0.001);
       pick.target_B = {grasp.x(), grasp.y(), grasp.z()};
       // From low over the bin (after a release) the approach must rise clear of the walls.
-      PickPlan plan = PlanKitPickOverSlot(chain_, cell_, backend_.arm->state().q,
-                                          {grasp, target->yaw}, b.centre_B, slot, &motion);
+      // lands_at: where the brick's centre comes down (its slot, or beside it if it could not
+      // be centred).
+      PickPlan plan =
+          PlanKitPickOverSlot(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw},
+                              b.centre_B, slot, &motion, &lands_at);
       if (plan.ok() &&
           !ClearsBinWalls(chain_, cell_, plan.segments.front().trajectory, kPadReach)) {
         if (!RaiseOutOfBin(options.cobot, &report)) break;
         plan = PlanKitPickOverSlot(chain_, cell_, backend_.arm->state().q, {grasp, target->yaw},
-                                   b.centre_B, slot, &motion);
+                                   b.centre_B, slot, &motion, &lands_at);
       }
-      // Where the brick's centre comes down: its slot, or beside it if it could not be centred.
-      if (plan.ok())
-        lands_at = motion.bin_B.head<2>() +
-                   HeldOffsetAtRelease(chain_, plan, {grasp, target->yaw}, b.centre_B);
       const JointVector q_plan = backend_.arm->state().q;
       if (options.observer != nullptr)
         options.observer->OnPlan(q_plan, {grasp, target->yaw}, slots_used, motion, plan);

@@ -43,19 +43,15 @@ void PushLog::Judge(const DetectionResult& seen) {
   // kitted as one 2x4).
   constexpr double kApart = 0.003;    // m
   constexpr double kSlidesOn = 0.02;  // m
-  auto within = [&](size_t i, const Brick& b, double r) {
-    const Eigen::Vector2d xy = b.centre_B.head<2>();
-    return (pushes_[i].at - xy).norm() < r || (pushes_[i].to - xy).norm() < r;
-  };
-  for (size_t i = 0; i < pushes_.size(); ++i) {
-    Push& p = pushes_[i];
+  for (Push& p : pushes_) {
     if (p.held >= 0) continue;
     std::vector<const Brick*> near, around;  // within kSameBlob; within kSameBlob + kSlidesOn
     bool same_size = false;
     for (const Brick& b : seen.bricks) {
-      if (!b.has_pose || b.colour != p.colour || !within(i, b, kSameBlob + kSlidesOn)) continue;
+      const Eigen::Vector2d xy = b.centre_B.head<2>();
+      if (!b.has_pose || b.colour != p.colour || !p.Near(xy, kSameBlob + kSlidesOn)) continue;
       around.push_back(&b);
-      if (!PushedHere(i, b.centre_B.head<2>())) continue;
+      if (!p.Near(xy, kSameBlob)) continue;
       near.push_back(&b);
       same_size = same_size || b.size == p.size;
     }
@@ -74,20 +70,16 @@ int PushLog::TimesPushed(const Eigen::Vector2d& xy) const {
   // A blob that moved whole is found again near where it was pushed to: it carries the count
   // of that push (a blob shoved along the table is not pushed again and again).
   int times = 0;
-  for (size_t i = 0; i < pushes_.size(); ++i)
-    if (PushedHere(i, xy)) times = std::max(times, pushes_[i].count);
+  for (const Push& p : pushes_)
+    if (p.Near(xy, kSameBlob)) times = std::max(times, p.count);
   return times;
-}
-
-bool PushLog::PushedHere(size_t i, const Eigen::Vector2d& xy) const {
-  return (pushes_[i].at - xy).norm() < kSameBlob || (pushes_[i].to - xy).norm() < kSameBlob;
 }
 
 bool PushLog::PushedOnlyTheOtherWay(const Eigen::Vector2d& xy, bool along) const {
   bool any = false;
-  for (size_t i = 0; i < pushes_.size(); ++i)
-    if (PushedHere(i, xy)) {
-      if (pushes_[i].along == along) return false;
+  for (const Push& p : pushes_)
+    if (p.Near(xy, kSameBlob)) {
+      if (p.along == along) return false;
       any = true;
     }
   return any;
@@ -125,8 +117,7 @@ std::optional<bool> PushLog::PairProbe(const Brick& b, const std::vector<std::st
   const Eigen::Vector2d xy = b.centre_B.head<2>();
   bool came_apart = false, unjudged = false;
   for (const Push& p : pushes_)
-    if (((p.at - xy).norm() < 0.045 || (p.to - xy).norm() < 0.045) && p.size == b.size &&
-        p.colour == b.colour) {
+    if (p.Near(xy, 0.045) && p.size == b.size && p.colour == b.colour) {
       if (p.held == 1) return std::nullopt;
       came_apart = came_apart || p.held == 0;
       unjudged = unjudged || p.held < 0;

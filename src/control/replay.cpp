@@ -314,8 +314,10 @@ json ReplayRecording(const std::string& dir_in, const ReplayOptions& options) {
         const int slot = static_cast<int>(w.Number(d, "slot"));
         const Eigen::Vector3d grasp(t.at.x(), t.at.y(), t.brick.centre_B.z() + 0.001);
         const JointVector q_start = w.Vector(d, "q_start", kChainDof);
-        const PickPlan plan = PlanKitPickOverSlot(chain, cell, q_start, {grasp, t.yaw},
-                                                  t.brick.centre_B, BinSlot(cell, slot), &motion);
+        Eigen::Vector2d lands_at;
+        const PickPlan plan =
+            PlanKitPickOverSlot(chain, cell, q_start, {grasp, t.yaw}, t.brick.centre_B,
+                                BinSlot(cell, slot), &motion, &lands_at);
         const bool ok = w.Field(d, "ok").get<bool>();
         const json& segments = w.Field(d, "segments");
         if (!segments.is_array()) w.Fail("field 'segments' is not a list");

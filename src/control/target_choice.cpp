@@ -324,20 +324,24 @@ Eigen::Vector2d HeldOffsetAtRelease(const Chain& chain, const PickPlan& plan,
 
 PickPlan PlanKitPickOverSlot(const Chain& chain, const CellConfig& cell, const JointVector& q,
                              const PickTarget& target, const Eigen::Vector3d& centre,
-                             const Eigen::Vector2d& slot, PickMotionOptions* motion) {
+                             const Eigen::Vector2d& slot, PickMotionOptions* motion,
+                             Eigen::Vector2d* lands_at) {
   // Under a millimetre off its centre, a brick is let go with the TCP over its slot.
   constexpr double kOffCentre = 0.001;  // m
   motion->bin_B = Eigen::Vector3d(slot.x(), slot.y(), 0);
   PickPlan plan = PlanKitPick(chain, cell, q, target, motion);
-  const Eigen::Vector2d off = (centre - target.grasp_B).head<2>();
-  if (!plan.ok() || off.norm() < kOffCentre) return plan;
+  if (!plan.ok()) return plan;
   const Eigen::Vector2d held = HeldOffsetAtRelease(chain, plan, target, centre);
+  *lands_at = slot + held;
+  if ((centre - target.grasp_B).head<2>().norm() < kOffCentre) return plan;
   PickMotionOptions centred = *motion;
   centred.bin_B.head<2>() = slot - held;
   PickPlan again = PlanKitPick(chain, cell, q, target, &centred);
-  if (!again.ok() || (HeldOffsetAtRelease(chain, again, target, centre) - held).norm() > kOffCentre)
-    return plan;
+  if (!again.ok()) return plan;
+  const Eigen::Vector2d held_again = HeldOffsetAtRelease(chain, again, target, centre);
+  if ((held_again - held).norm() > kOffCentre) return plan;
   *motion = centred;
+  *lands_at = centred.bin_B.head<2>() + held_again;
   return again;
 }
 

@@ -124,9 +124,8 @@ void ColourLut::Build(const std::vector<ColourClass>& classes,
 namespace {
 
 // The planes are compiled for AVX2 too (BRICKKIT_AVX2_CLONES): eight cells an instruction,
-// not four (in double, by rows: 0.10 ms a build against 0.21 ms for SSE2, 400 builds timed
-// alone on this machine's EPYC). Not FMA: the same roundings, so the same table (3000 builds
-// of random gains compared equal with the SSE2 build).
+// not four. Not FMA: the same roundings, so the same table (300 tables of seeded gains, the
+// SSE2 build against the AVX2 one: every label, core and opponent cell equal).
 constexpr int kLevels = ColourLut::kLevels, kBits = ColourLut::kBits;
 using Levels = std::array<std::array<float, kLevels>, 3>;
 

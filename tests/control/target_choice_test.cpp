@@ -113,11 +113,13 @@ TEST(PlanKitPickOverSlot, ABrickTakenOffItsCentreComesDownWithItsCentreOverTheSl
       const Eigen::Vector3d centre = grasp + 0.013 * along;
       PickMotionOptions motion = KitPickMotion(cell, false);
       const PickTarget target{grasp, yaw};
+      Eigen::Vector2d said;  // where the planner says the centre comes down
       const PickPlan plan =
-          PlanKitPickOverSlot(chain, cell, motion.home, target, centre, slot, &motion);
+          PlanKitPickOverSlot(chain, cell, motion.home, target, centre, slot, &motion, &said);
       ASSERT_TRUE(plan.ok()) << plan.failure;
       const Eigen::Vector2d lands =
           motion.bin_B.head<2>() + HeldOffsetAtRelease(chain, plan, target, centre);
+      EXPECT_LT((said - lands).norm(), 1e-12);
       EXPECT_LT((lands - slot).norm(), 0.001) << "yaw " << yaw << " slot " << k;
       EXPECT_NEAR((motion.bin_B.head<2>() - slot).norm(), 0.013, 0.001);
       // Both ends inside the walls, by the 1 cm the slots leave a centred 2x6.
@@ -126,7 +128,8 @@ TEST(PlanKitPickOverSlot, ABrickTakenOffItsCentreComesDownWithItsCentreOverTheSl
       // Taken at its centre, the TCP comes down over the slot.
       PickMotionOptions centred = KitPickMotion(cell, false);
       ASSERT_TRUE(
-          PlanKitPickOverSlot(chain, cell, centred.home, target, grasp, slot, &centred).ok());
+          PlanKitPickOverSlot(chain, cell, centred.home, target, grasp, slot, &centred, &said)
+              .ok());
       EXPECT_LT((centred.bin_B.head<2>() - slot).norm(), 1e-12);
     }
   }
