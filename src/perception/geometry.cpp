@@ -1009,8 +1009,9 @@ std::optional<SeamCut> FindOffsetPair(const BlobContext& ctx, const std::string&
     for (size_t k = 0; k < count; ++k)
       out[k] = std::clamp(0.5 - f.Distance(xs[k], ys[k]), 0.0, 1.0) - values[k];
   };
-  // The one brick's error where its outline fit put it (FitOutline: the same model, the same
-  // ring).
+  // The one brick's error where its outline fit put it, at its member's sides, on this ring:
+  // the same terms the pairs are fitted on. (FitOutline's own error, on its ring and free
+  // sides, instead lost two right pairs of the kept clutter frames, 30045 and 30052.)
   double e_one = 0;
   {
     std::vector<double> r0(count);
